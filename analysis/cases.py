@@ -109,6 +109,11 @@ class Run:
     def contact_law(self) -> contact_law.ContactLaw:
         return contact_law.make_law(self.config["law"], self.young_modulus_pa, self.config["material"]["poisson_ratio"])
 
+    @property
+    def packing_label(self) -> str:
+        """The ``packing`` column of result tables, e.g. ``single_grain``."""
+        return self.config["packing"]["kind"]
+
     def stress_ranges(self) -> list[dict[str, Any]]:
         return self.config["loading"]["ranges"]
 

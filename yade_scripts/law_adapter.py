@@ -1,0 +1,114 @@
+"""Impose the case's contact law inside YADE's Hertz-Mindlin stepping.
+
+``Law2_ScGeom_MindlinPhys_Mindlin`` computes Fn = kno * un^(3/2) from the total overlap un
+and reads ``kno`` per interaction. Setting kno = F_law(un) / un^(3/2) on an interaction
+makes it carry the force of any law of :mod:`analysis.contact` at that overlap. Two uses:
+
+* walls: ``Ip2_FrictMat_FrictMat_MindlinPhys`` treats a Box contact as sphere-sphere with
+  R* = R/2 (0.7071 x Hertz), and every new contact gets that default again, so every
+  wall contact is re-imposed at every update and checked by the law residual;
+* custom laws (Tatara, roughness, lateral extension): every contact is re-imposed.
+
+The law residual max |F_yade / F_law(un) - 1| is part of every equilibrium test, so no
+contact can carry a stale or default stiffness at a recorded state.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from yade import O
+
+from analysis.contact.law import ContactLaw
+
+
+@dataclass
+class ContactArrays:
+    """Snapshot of the real interactions that the law governs."""
+
+    interactions: list
+    overlap_m: np.ndarray
+    radius_m: np.ndarray
+    partner_radius_m: np.ndarray
+    yade_force_n: np.ndarray
+    body1: np.ndarray
+    body2: np.ndarray
+    normals: np.ndarray
+
+
+class LawAdapter:
+    """Keeps every governed interaction's ``kno`` consistent with ``law``."""
+
+    def __init__(self, law: ContactLaw, wall_ids: set[int], radius_by_body: np.ndarray,
+                 deformable_by_body: np.ndarray):
+        self.law = law
+        self.wall_ids = set(wall_ids)
+        self.radius_by_body = radius_by_body
+        self.deformable_by_body = deformable_by_body
+        # Stock Hertz is exact between grains: only wall contacts need imposing then.
+        self.governs_all_contacts = not law.is_stock_hertz
+
+    def _governed(self, interaction) -> bool:
+        if not interaction.isReal:
+            return False
+        if self.governs_all_contacts:
+            return True
+        return interaction.id1 in self.wall_ids or interaction.id2 in self.wall_ids
+
+    def gather(self) -> ContactArrays:
+        interactions = [i for i in O.interactions if self._governed(i)]
+        count = len(interactions)
+        overlap = np.empty(count)
+        radius = np.empty(count)
+        partner = np.empty(count)
+        force = np.empty(count)
+        body1 = np.empty(count, dtype=int)
+        body2 = np.empty(count, dtype=int)
+        normals = np.empty((count, 3))
+        for index, interaction in enumerate(interactions):
+            id1, id2 = interaction.id1, interaction.id2
+            if id1 in self.wall_ids:  # keep the grain first: its radius is the law's R
+                id1, id2 = id2, id1
+            body1[index], body2[index] = id1, id2
+            overlap[index] = float(interaction.geom.penetrationDepth)
+            radius[index] = self.radius_by_body[id1]
+            partner[index] = np.inf if id2 in self.wall_ids else self.radius_by_body[id2]
+            force[index] = float(interaction.phys.normalForce.norm())
+            normal = interaction.geom.normal
+            normals[index] = (float(normal[0]), float(normal[1]), float(normal[2]))
+        return ContactArrays(interactions, overlap, radius, partner, force, body1, body2, normals)
+
+    def target_forces(self, contacts: ContactArrays) -> np.ndarray:
+        """Force [N] the law gives each contact at its overlap (plus lateral-extension offsets)."""
+        overlap = contacts.overlap_m
+        if self.law.lateral_extension:
+            from analysis.contact import lateral_extension
+
+            overlap = overlap + lateral_extension.contact_offsets(
+                contacts.body1, contacts.body2, contacts.normals, contacts.yade_force_n,
+                self.radius_by_body, self.deformable_by_body, self.law.young_pa, self.law.poisson)
+        return self.law.normal_force(overlap, contacts.radius_m, contacts.partner_radius_m)
+
+    def update(self) -> float:
+        """Re-impose the law on every governed contact; returns the law residual before the update."""
+        contacts = self.gather()
+        if not contacts.interactions:
+            return 0.0
+        target = self.target_forces(contacts)
+        residual = law_residual(contacts.yade_force_n, target)
+        positive = contacts.overlap_m > 0
+        # kno only scales un^(3/2); at un <= 0 any finite value is harmless, keep the old one.
+        kno = np.zeros_like(target)
+        kno[positive] = target[positive] / contacts.overlap_m[positive] ** 1.5
+        for interaction, value, is_positive in zip(contacts.interactions, kno, positive):
+            if is_positive:
+                interaction.phys.kno = float(value)
+        return residual
+
+
+def law_residual(yade_force_n: np.ndarray, target_force_n: np.ndarray) -> float:
+    """max |F_yade / F_law - 1| over contacts carrying force (0 when there are none)."""
+    loaded = target_force_n > 0
+    if not np.any(loaded):
+        return 0.0
+    return float(np.max(np.abs(yade_force_n[loaded] / target_force_n[loaded] - 1.0)))

@@ -1,0 +1,169 @@
+"""Run the cases of one case file in YADE and write their level tables and sidecars.
+
+Usage (from the repository root):
+    yade -n -x yade_scripts/run_case.py CASE.toml [--results-dir DIR] [--progress "i/N"] [--only RUN_ID]
+
+Every completed level is saved at once to ``<run_id>.partial.csv``; a rerun of an
+interrupted case resumes after its last completed level. The final ``<run_id>.csv`` and
+``<run_id>.json`` are written last, each to a temporary name and renamed.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import hashlib
+import json
+import sys
+import time
+from pathlib import Path
+
+# YADE runs this file with execfile(), so __file__ is YADE's launcher: locate the repo from argv.
+sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1]))
+
+import yade.config  # noqa: E402
+from yade import O  # noqa: E402
+
+from analysis import records  # noqa: E402
+from analysis.cases import CaseError, Run, load_case, stress_levels  # noqa: E402
+from yade_scripts import loading  # noqa: E402
+from yade_scripts.scene import build_scene  # noqa: E402
+
+
+def level_schedule(run: Run) -> list[tuple[int, int, float]]:
+    """(range_index, level_index, target) of every level, in increasing stress (one loading path)."""
+    schedule = [(range_index, level_index, target)
+                for range_index, stress_range in enumerate(run.stress_ranges())
+                for level_index, target in enumerate(stress_levels(stress_range))]
+    return sorted(schedule, key=lambda entry: (entry[2], entry[0]))
+
+
+def config_digest(run: Run) -> str:
+    return hashlib.sha256(json.dumps(run.config, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def level_row(run: Run, scene, range_index: int, level_index: int, target: float,
+              result: loading.LevelResult) -> dict:
+    from yade_scripts.recording import wall_approach_m
+
+    centre = result.centre
+    return {
+        "run_id": run.run_id, "packing": run.packing_label, "law": scene.law.label,
+        "poisson_ratio": run.config["material"]["poisson_ratio"],
+        "range_index": range_index, "level_index": level_index, "sigma_target_pa": target,
+        "effective_stress_pa": centre.state.effective_stress_pa,
+        "wall_approach_m": wall_approach_m(scene, centre.state),
+        "wall_force_n": float(centre.state.wall_force_n.mean()),
+        "box_volume_m3": centre.state.volume_m3,
+        "bulk_modulus_pa": result.bulk_modulus_pa,
+        "probe_low_stress_pa": result.low.state.effective_stress_pa,
+        "probe_high_stress_pa": result.high.state.effective_stress_pa,
+        "probe_volumetric_strain": result.probe_volumetric_strain,
+        "steps": result.steps, "wall_seconds": result.wall_seconds,
+        "stress_residual": max(e.stress_residual for e in (result.low, centre, result.high)),
+        "law_residual": max(e.law_residual for e in (result.low, centre, result.high)),
+    }
+
+
+def load_partial(partial_csv: Path, digest: str) -> list[dict]:
+    """Rows of an interrupted run of the same configuration (none if the case changed)."""
+    sidecar = partial_csv.with_suffix(".json")
+    if not (partial_csv.exists() and sidecar.exists()):
+        return []
+    if json.loads(sidecar.read_text()).get("config_digest") != digest:
+        return []
+    import csv
+
+    with partial_csv.open() as stream:
+        return [{key: _parse(value) for key, value in row.items()} for row in csv.DictReader(stream)]
+
+
+def _parse(text: str):
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def run_one(run: Run, results_dir: Path, progress: str) -> Path:
+    out_dir = results_dir / run.case_name
+    final_csv = out_dir / f"{run.run_id}.csv"
+    partial_csv = out_dir / f"{run.run_id}.partial.csv"
+    digest = config_digest(run)
+    rows = load_partial(partial_csv, digest)
+    done = {(row["range_index"], row["level_index"]) for row in rows}
+    schedule = level_schedule(run)
+    started_utc = datetime.datetime.now(datetime.timezone.utc).isoformat()
+    started = time.perf_counter()
+    scene = build_scene(run)
+    engines = scene.engine_names()
+    if rows:
+        print(f"{progress} {run.run_id}: resuming after {len(rows)} completed level(s)", flush=True)
+    records.write_json_atomic(partial_csv.with_suffix(".json"), {"config_digest": digest, "run_id": run.run_id})
+    for position, (range_index, level_index, target) in enumerate(schedule, start=1):
+        if (range_index, level_index) in done:
+            continue
+        result = loading.probe_level(scene, target)
+        rows.append(level_row(run, scene, range_index, level_index, target, result))
+        records.write_rows_atomic(partial_csv, rows, records.LEVEL_COLUMNS)
+        if position % 10 == 0 or position == len(schedule):
+            print(f"{progress} {run.run_id}: level {position}/{len(schedule)} sigma'={target:.4g} Pa "
+                  f"K0={result.bulk_modulus_pa:.5g} Pa steps={result.steps}", flush=True)
+    rows.sort(key=lambda row: (row["range_index"], row["level_index"]))
+    wall_seconds = time.perf_counter() - started
+    records.write_rows_atomic(final_csv, rows, records.LEVEL_COLUMNS)
+    records.write_json_atomic(final_csv.with_suffix(".json"), {
+        "kind": "dem", "run_id": run.run_id, "case_name": run.case_name, "case_file": run.source,
+        "case": run.config, "law": scene.law.label, "packing": run.packing_label,
+        "engines": engines, "timestep_s": float(O.dt),
+        "versions": {**records.environment_versions(), "yade": yade.config.version,
+                     "yade_precision": yade.config.highPrecisionName},
+        "git": records.git_commit(), "started_utc": started_utc,
+        "wall_seconds_total": wall_seconds, "steps_total": int(sum(row["steps"] for row in rows)),
+        "resumed_levels": len(done),
+    })
+    partial_csv.unlink(missing_ok=True)
+    partial_csv.with_suffix(".json").unlink(missing_ok=True)
+    return final_csv
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="run_case.py", description=__doc__.splitlines()[0])
+    parser.add_argument("case_file")
+    parser.add_argument("--results-dir", default=None, help="override outputs.directory")
+    parser.add_argument("--progress", default="", help="prefix for progress lines, e.g. 'case 2/7'")
+    parser.add_argument("--only", default=None, help="run only this run_id of the sweep")
+    args = parser.parse_args(argv)
+    try:
+        runs = load_case(args.case_file)
+    except CaseError as error:
+        print(f"error: {args.case_file}: {error}", file=sys.stderr)
+        return 2
+    if args.only:
+        runs = [run for run in runs if run.run_id == args.only]
+    for index, run in enumerate(runs, start=1):
+        results_dir = Path(args.results_dir or (records.REPOSITORY_ROOT / run.config["outputs"]["directory"]))
+        path = run_one(run, results_dir, f"[{args.progress} run {index}/{len(runs)}]".replace("[ ", "["))
+        print(f"wrote {path}", flush=True)
+    return 0
+
+
+def exit_with(code: int) -> None:
+    """YADE's launcher swallows exceptions and exits 0: leave with our own status."""
+    import os
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+if __name__ == "__main__":
+    try:
+        exit_status = main(sys.argv[1:])
+    except BaseException:  # noqa: BLE001 - report anything, then fail loudly
+        import traceback
+
+        traceback.print_exc()
+        exit_status = 1
+    exit_with(exit_status)
