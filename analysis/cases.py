@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from analysis import packing
 from analysis.contact import law as contact_law
 from analysis.schema import (REQUIRED, CaseError, Field, in_interval, non_negative, positive,
                              validate_section, validate_value, describe)
@@ -32,12 +33,6 @@ MATERIAL_FIELDS: dict[str, Field] = {
     "poisson_ratio": Field(float, 0.2, "-", "Grain Poisson's ratio nu.", check=in_interval(0.0, 0.5)),
     "density_kg_m3": Field(float, 2600.0, "kg/m^3", "Grain density (sets DEM masses, not statics).",
                            check=positive),
-}
-
-PACKING_FIELDS: dict[str, Field] = {
-    "kind": Field(str, "single_grain", "-", "Packing inside the six rigid walls.", choices=("single_grain",)),
-    "radius_m": Field(float, 1.0e-3, "m", "Grain radius R (mean radius for polydisperse packings).",
-                      check=positive),
 }
 
 LOADING_FIELDS: dict[str, Field] = {
@@ -79,12 +74,16 @@ OUTPUTS_FIELDS: dict[str, Field] = {
 }
 
 
+YADE_EXECUTABLES = {"double": "yade", "longdouble": "yade-longdouble", "float128": "yade-float128",
+                    "mpfr150": "yade-mpfr150"}
+
+
 def schema() -> dict[str, dict[str, Field]]:
     """Every section of a case and its fields; the law section comes from :mod:`analysis.contact.law`."""
     return {
         "case": CASE_FIELDS,
         "material": MATERIAL_FIELDS,
-        "packing": PACKING_FIELDS,
+        "packing": packing.packing_fields(),
         "law": contact_law.law_fields(),
         "loading": LOADING_FIELDS,
         "numerics": NUMERICS_FIELDS,
@@ -112,7 +111,7 @@ class Run:
     @property
     def packing_label(self) -> str:
         """The ``packing`` column of result tables, e.g. ``single_grain``."""
-        return self.config["packing"]["kind"]
+        return packing.packing_label(self.config)
 
     def stress_ranges(self) -> list[dict[str, Any]]:
         return self.config["loading"]["ranges"]
@@ -129,6 +128,7 @@ def validate_config(raw: dict[str, Any]) -> dict[str, Any]:
     config = {name: validate_section(name, raw.get(name, {}), fields) for name, fields in sections.items()}
     config["loading"]["ranges"] = _validate_ranges(config["loading"]["ranges"])
     contact_law.validate_law(config)
+    packing.validate_packing(config)
     return config
 
 
@@ -208,9 +208,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description="Validate case files, or print the case schema.")
     parser.add_argument("cases", nargs="*", help="case files to validate")
     parser.add_argument("--schema", action="store_true", help="print every field as a markdown table")
+    parser.add_argument("--executable", action="store_true",
+                        help="print the YADE executable each case asks for (numerics.precision), one per file")
     args = parser.parse_args()
     if args.schema:
         print(describe(schema()))
+    if args.executable:
+        for case_path in args.cases:
+            precisions = {run.config["numerics"]["precision"] for run in load_case(case_path)}
+            if len(precisions) != 1:
+                raise SystemExit(f"{case_path}: a sweep over numerics.precision needs one file per precision")
+            print(YADE_EXECUTABLES[precisions.pop()])
+        return
     failed = False
     for case_path in args.cases:
         try:

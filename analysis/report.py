@@ -1,0 +1,159 @@
+"""Build ``report/`` from the run files in ``results/``: exponents, comparison tables, figures.
+
+    python3 -m analysis.report [--results results] [--report report]
+
+Everything here is read from the level tables and sidecars (``analysis.records``); nothing
+is re-simulated. The analytic single-grain reference is recomputed on each run's own stress
+grid so the DEM can be checked against it level by level.
+"""
+from __future__ import annotations
+
+import argparse
+import io
+from pathlib import Path
+
+import numpy as np
+import pandas
+
+from analysis import records, single_grain
+from analysis.cases import Run, validate_config
+from analysis.fitting import fit_power_law
+from analysis.reference import published_exponent
+
+EXPONENT_COLUMNS = ["packing", "law", "nu", "sigma_min_Pa", "sigma_max_Pa", "n_levels", "n", "n_stderr", "r2"]
+
+
+def run_from_sidecar(sidecar: dict) -> Run:
+    """Rebuild the validated :class:`Run` a sidecar records."""
+    return Run(run_id=sidecar["run_id"], case_name=sidecar.get("case_name", sidecar["run_id"]),
+               config=validate_config(sidecar["case"]), source=sidecar.get("case_file", ""))
+
+
+def load_results(results_dir: Path) -> list[tuple[pandas.DataFrame, dict]]:
+    return [records.read_run(path) for path in records.find_runs(results_dir)]
+
+
+def exponent_rows(table: pandas.DataFrame, sidecar: dict) -> list[dict]:
+    """One fitted exponent per stress range of a run."""
+    rows = []
+    ranges = sidecar["case"]["loading"]["ranges"]
+    for range_index, levels in table.groupby("range_index"):
+        stress_range = ranges[int(range_index)]
+        fit = fit_power_law(levels.effective_stress_pa, levels.bulk_modulus_pa)
+        rows.append({
+            "packing": levels.packing.iloc[0], "law": levels.law.iloc[0], "nu": float(levels.poisson_ratio.iloc[0]),
+            "sigma_min_Pa": stress_range["sigma_min_pa"], "sigma_max_Pa": stress_range["sigma_max_pa"],
+            "n_levels": fit.n_levels, "n": fit.exponent, "n_stderr": fit.exponent_stderr, "r2": fit.r_squared,
+            "n_ci95_low": fit.exponent_ci95_low, "n_ci95_high": fit.exponent_ci95_high,
+            "run_id": sidecar["run_id"], "kind": sidecar.get("kind", "dem"),
+        })
+    return rows
+
+
+def collect_exponents(results: list[tuple[pandas.DataFrame, dict]]) -> pandas.DataFrame:
+    rows = [row for table, sidecar in results for row in exponent_rows(table, sidecar)]
+    frame = pandas.DataFrame(rows)
+    if frame.empty:
+        return pandas.DataFrame(columns=EXPONENT_COLUMNS)
+    return frame.sort_values(["packing", "law", "nu", "sigma_min_Pa"]).reset_index(drop=True)
+
+
+def analytic_check(table: pandas.DataFrame, sidecar: dict) -> dict | None:
+    """Largest relative DEM-analytic differences of delta and K0, and the exponent difference, per run."""
+    run = run_from_sidecar(sidecar)
+    if run.config["packing"]["kind"] != "single_grain":
+        return None
+    law = run.contact_law()
+    radius = run.config["packing"]["radius_m"]
+    curve = single_grain.reference_curve(law, table.sigma_target_pa.to_numpy(), radius,
+                                         run.config["loading"]["probe_relative_size"])
+    approach_error = np.max(np.abs(table.wall_approach_m.to_numpy() / curve["wall_approach_m"] - 1))
+    modulus_error = np.max(np.abs(table.bulk_modulus_pa.to_numpy() / curve["bulk_modulus_pa"] - 1))
+    exponent_error = 0.0
+    for range_index in sorted(table.range_index.unique()):
+        mask = (table.range_index == range_index).to_numpy()
+        dem = fit_power_law(table.effective_stress_pa[mask], table.bulk_modulus_pa[mask]).exponent
+        exact = fit_power_law(curve["effective_stress_pa"][mask], curve["bulk_modulus_pa"][mask]).exponent
+        exponent_error = max(exponent_error, abs(dem - exact))
+    return {"run_id": run.run_id, "law": law.label, "nu": run.config["material"]["poisson_ratio"],
+            "max_rel_error_delta": approach_error, "max_rel_error_K0": modulus_error,
+            "max_abs_error_n": exponent_error, "levels": len(table),
+            "steps": int(sidecar.get("steps_total", 0)), "wall_seconds": float(sidecar.get("wall_seconds_total", 0))}
+
+
+def markdown_table(frame: pandas.DataFrame, float_format: str = "{:.4f}") -> str:
+    """A pipe table; floats formatted, missing values shown as an en dash."""
+    def cell(value) -> str:
+        if isinstance(value, float):
+            return "–" if np.isnan(value) else float_format.format(value)
+        return str(value)
+
+    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(cell(value) for value in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def comparison_with_published(exponents: pandas.DataFrame) -> pandas.DataFrame:
+    """Single-grain exponents beside the published Hertz and FEM values."""
+    rows = []
+    for row in exponents[exponents.packing == "single_grain"].itertuples():
+        hertz = published_exponent("hertz", row.nu, row.sigma_min_Pa, row.sigma_max_Pa)
+        fem = published_exponent("fem", row.nu, row.sigma_min_Pa, row.sigma_max_Pa)
+        rows.append({"law": row.law, "nu": row.nu, "range_MPa": f"{row.sigma_min_Pa / 1e6:g}–{row.sigma_max_Pa / 1e6:g}",
+                     "n_levels": row.n_levels, "n": row.n, "n_95%_CI": f"[{row.n_ci95_low:.5f}, {row.n_ci95_high:.5f}]",
+                     "r2": row.r2, "published_hertz": np.nan if hertz is None else hertz,
+                     "n - published_hertz": np.nan if hertz is None or row.law != "hertz" else row.n - hertz,
+                     "published_fem": np.nan if fem is None else fem,
+                     "n - published_fem": np.nan if fem is None else row.n - fem})
+    return pandas.DataFrame(rows)
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    records._atomic_write_text(path, text)  # noqa: SLF001 - the one atomic writer of the package
+
+
+def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
+    from analysis import figures
+
+    results = load_results(results_dir)
+    if not results:
+        raise SystemExit(f"no complete runs under {results_dir}: run ./run_all.sh first")
+    exponents = collect_exponents(results)
+    report_dir.mkdir(parents=True, exist_ok=True)
+    buffer = io.StringIO()
+    exponents[EXPONENT_COLUMNS].to_csv(buffer, index=False, float_format="%.6g")
+    write_text_atomic(report_dir / "exponents.csv", buffer.getvalue())
+
+    checks = pandas.DataFrame([c for c in (analytic_check(t, s) for t, s in results) if c is not None])
+    comparison = comparison_with_published(exponents)
+    figure_paths = figures.draw_all(results, report_dir)
+    sections = [
+        "# Study report\n",
+        "Generated by `python3 -m analysis.report` from the run files in `results/`; do not edit by hand.\n",
+        "## Single grain: stress exponents beside Constandinou & Hanley (2022)\n",
+        "n is the least-squares slope of log10 K0 against log10 σ′; the 95 % interval uses Student's t. "
+        "'published_hertz' and 'published_fem' are the paper's values (`reference/`); '–' where the paper gives "
+        "none.\n",
+        markdown_table(comparison),
+        "\n## DEM against the analytic single-grain reference\n",
+        "Same stress grid and probes; largest relative difference over all levels of a run, and the largest "
+        "absolute difference of n over its ranges.\n",
+        markdown_table(checks, "{:.3g}") if not checks.empty else "(no single-grain runs)",
+        "\n## Figures\n",
+        *[f"![{path.stem}]({path.name})\n" for path in figure_paths],
+    ]
+    write_text_atomic(report_dir / "README.md", "\n".join(sections) + "\n")
+    return exponents
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--results", default=str(records.REPOSITORY_ROOT / "results"))
+    parser.add_argument("--report", default=str(records.REPOSITORY_ROOT / "report"))
+    args = parser.parse_args()
+    exponents = build_report(Path(args.results), Path(args.report))
+    print(f"wrote {Path(args.report) / 'exponents.csv'} ({len(exponents)} rows) and {Path(args.report) / 'README.md'}")
+
+
+if __name__ == "__main__":
+    main()
