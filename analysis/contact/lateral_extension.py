@@ -1,0 +1,102 @@
+"""Tatara's lateral extension (Poisson effect) of a grain, and the overlap offsets it causes.
+
+Radial expansion of the equator of an elastic sphere squeezed by a diametral pair of forces F
+(Tatara 1991; Constandinou & Hanley 2022, Géotechnique Letters 12(1) 80-84, Eq. 6.1 there):
+
+    U(R) = F (1 + nu) / (pi E R) * [ 1/(2 sqrt 2) - (1 - 2 nu)(1 - 1/sqrt 2) ]      [m]
+
+U is linear in F. Coupling used in this package: at contact j of grain p the other contacts k of
+that grain push its surface outward by
+
+    L_p(j) = sum_{k != j} (1/2) U_p(F_k) sin^2(theta_jk),      theta_jk = angle between normals j, k
+
+so a contact's effective overlap is its geometric overlap plus L_p(j) + L_q(j) (a rigid wall has no
+L). Each contact carries half of its diametral pair, hence the 1/2.
+
+* Right angles (sin^2 = 1), e.g. one grain in six walls: exact linear superposition of Tatara's
+  solution for the perpendicular diametral pairs; each wall sees 4 x U/2 = 2U.
+* Opposite contacts (sin^2 = 0) do not push each other out (their pair is what squeezes).
+* Any other angle: the sin^2 weighting (the projection of an axisymmetric equatorial bulge onto
+  the direction of contact j) is a modelling choice interpolating between those two exact cases,
+  not an elasticity solution; it also ignores that U is the equatorial value only.
+
+Units: m, Pa, N.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+_SQRT2 = np.sqrt(2.0)
+
+
+def expansion_coefficient(radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike) -> np.ndarray:
+    """u = U/F = (1+nu)/(pi E R) [1/(2 sqrt2) - (1-2nu)(1-1/sqrt2)] [m/N] (Eq. 6.1)."""
+    nu = np.asarray(poisson, dtype=float)
+    bracket = 1.0 / (2.0 * _SQRT2) - (1.0 - 2.0 * nu) * (1.0 - 1.0 / _SQRT2)
+    return (1.0 + nu) / (np.pi * np.asarray(young_pa, dtype=float) * np.asarray(radius_m, dtype=float)) * bracket
+
+
+def radial_expansion(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike) -> np.ndarray:
+    """U(R) [m]: outward radial displacement of the equator under a diametral pair F (Eq. 6.1)."""
+    force = np.clip(np.asarray(force_n, dtype=float), 0.0, None)
+    return force * expansion_coefficient(radius_m, young_pa, poisson)
+
+
+def _unit(normals: ArrayLike) -> np.ndarray:
+    normals = np.asarray(normals, dtype=float).reshape(-1, 3)
+    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
+def grain_offsets(normals: ArrayLike, forces: ArrayLike, radius_m: float, young_pa: float,
+                  poisson: float) -> np.ndarray:
+    """L(j) = sum_{k != j} U(F_k) sin^2(theta_jk) / 2 [m] for the m contacts of one grain.
+
+    ``normals`` (m, 3) any length and sign; ``forces`` (m,) compressive normal forces [N]
+    (negative ones count as zero). For the six walls of a box with equal F: 2U(F) per wall.
+    """
+    n = _unit(normals)
+    expansion = radial_expansion(forces, radius_m, young_pa, poisson)
+    sin2 = 1.0 - (n @ n.T) ** 2
+    np.fill_diagonal(sin2, 0.0)
+    return 0.5 * sin2 @ expansion
+
+
+def contact_offsets(body1: ArrayLike, body2: ArrayLike, normals: ArrayLike, forces: ArrayLike,
+                    radius_by_body: ArrayLike, deformable_by_body: ArrayLike, young_pa: float,
+                    poisson: float) -> np.ndarray:
+    """L_p(j) + L_q(j) [m] for every contact j = (p, q) of a scene, vectorised.
+
+    ``body1``, ``body2`` (m,) integer body ids; ``normals`` (m, 3); ``forces`` (m,) [N];
+    ``radius_by_body`` (nbodies,) [m]; ``deformable_by_body`` (nbodies,) bool (False for walls,
+    whose radius is ignored). O(m): per body the sums W_p = sum_k w_k and M_p = sum_k w_k n_k n_k^T
+    (w_k = U_p(F_k)/2) give L_p(j) = W_p - n_j^T M_p n_j, since sin^2 = 1 - (n_j . n_k)^2 and the
+    k = j term vanishes identically.
+    """
+    body1 = np.asarray(body1, dtype=np.intp)
+    body2 = np.asarray(body2, dtype=np.intp)
+    n = _unit(normals)
+    force = np.clip(np.asarray(forces, dtype=float), 0.0, None)
+    radius = np.asarray(radius_by_body, dtype=float)
+    deformable = np.asarray(deformable_by_body, dtype=bool)
+    nbodies = radius.shape[0]
+    coefficient = np.where(deformable, expansion_coefficient(np.where(deformable, radius, 1.0), young_pa, poisson),
+                           0.0)
+    # outer products n n^T, stored as the 6 independent components xx yy zz xy xz yz
+    pairs = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+    outer = np.stack([n[:, i] * n[:, k] for i, k in pairs], axis=1)            # (m, 6)
+    weights = np.array([1.0, 1.0, 1.0, 2.0, 2.0, 2.0])                           # for n^T M n
+    if np.any(body1 == body2):
+        raise ValueError("contact_offsets: a contact joins a body to itself")
+    total = np.zeros(nbodies)                                                    # W_p
+    moments = np.zeros((nbodies, 6))                                             # M_p
+    for body in (body1, body2):
+        w = 0.5 * force * coefficient[body]                                      # U_p(F_k)/2, (m,)
+        total += np.bincount(body, weights=w, minlength=nbodies)
+        for c in range(6):
+            moments[:, c] += np.bincount(body, weights=w * outer[:, c], minlength=nbodies)
+    offsets = np.zeros(force.shape[0])
+    for body in (body1, body2):
+        offsets += total[body] - (moments[body] * outer * weights).sum(axis=1)
+    # A contact's own term is zero by construction; round-off can leave -1e-30: clip.
+    return np.clip(offsets, 0.0, None)

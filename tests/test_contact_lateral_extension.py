@@ -1,0 +1,89 @@
+"""Tatara's lateral extension U(R) (Eq. 6.1) and the per-contact offsets built from it."""
+import time
+
+import numpy as np
+from numpy.testing import assert_allclose
+
+from analysis.contact import lateral_extension as lat
+from analysis.single_grain import SIX_WALL_NORMALS
+
+E = 69.6e9
+NU = 0.2
+R = 1.0e-3
+
+
+def test_radial_expansion_closed_form_by_hand():
+    # nu = 0.2: 1/(2 sqrt2) - 0.6 (1 - 1/sqrt2) = 0.353553 - 0.175736 = 0.177817; times 1.2/pi
+    force = 10.0
+    expected = force * 1.2 / (np.pi * E * R) * 0.1778174593052023
+    assert_allclose(lat.radial_expansion(force, R, E, NU), expected, rtol=1e-14)
+    # nu = 0.5: only the first term remains; nu = 0: (1/(2 sqrt2) - 1 + 1/sqrt2)/(pi E R) per N
+    assert_allclose(lat.expansion_coefficient(R, E, 0.5), 1.5 / (np.pi * E * R) / (2 * np.sqrt(2)), rtol=1e-14)
+    assert_allclose(lat.expansion_coefficient(R, E, 0.0), (1.5 / np.sqrt(2) - 1.0) / (np.pi * E * R), rtol=1e-14)
+    assert lat.radial_expansion(-1.0, R, E, NU) == 0.0
+
+
+def test_six_walls_give_two_u_per_wall():
+    force = 3.7
+    offsets = lat.grain_offsets(SIX_WALL_NORMALS, np.full(6, force), R, E, NU)
+    assert_allclose(offsets, 2.0 * lat.radial_expansion(force, R, E, NU), rtol=1e-14)
+    # a uniaxial pair does not push itself out; unequal forces superpose linearly
+    pair = lat.grain_offsets(SIX_WALL_NORMALS[:2], [force, force], R, E, NU)
+    assert_allclose(pair, 0.0, atol=1e-30)
+    forces = np.array([1.0, 1.0, 2.0, 2.0, 5.0, 5.0])
+    u = lat.radial_expansion(forces, R, E, NU)
+    assert_allclose(lat.grain_offsets(SIX_WALL_NORMALS, forces, R, E, NU)[0], 0.5 * (2 * u[2] + 2 * u[4]), rtol=1e-14)
+    # sin^2 weighting at 45 degrees, and normals of any length or sign
+    assert_allclose(lat.grain_offsets([[2.0, 0, 0], [-1.0, -1.0, 0]], [0.0, force], R, E, NU)[0],
+                    0.25 * lat.radial_expansion(force, R, E, NU), rtol=1e-13)
+
+
+def _brute_force(body1, body2, normals, forces, radius, deformable):
+    n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    out = np.zeros(len(body1))
+    for j in range(len(body1)):
+        for p in (body1[j], body2[j]):
+            if not deformable[p]:
+                continue
+            for k in range(len(body1)):
+                if k != j and p in (body1[k], body2[k]):
+                    out[j] += 0.5 * lat.radial_expansion(forces[k], radius[p], E, NU) * (1 - (n[j] @ n[k]) ** 2)
+    return out
+
+
+def _random_scene(rng, nbodies, ncontacts):
+    body1 = rng.integers(0, nbodies, ncontacts)
+    body2 = (body1 + rng.integers(1, nbodies, ncontacts)) % nbodies
+    normals = rng.normal(size=(ncontacts, 3))
+    forces = rng.uniform(-1.0, 10.0, ncontacts)
+    radius = rng.uniform(0.5e-3, 1.5e-3, nbodies)
+    deformable = np.ones(nbodies, bool)
+    deformable[:6] = False           # six walls
+    radius[:6] = np.nan
+    return body1, body2, normals, forces, radius, deformable
+
+
+def test_scene_offsets_match_brute_force():
+    rng = np.random.default_rng(1)
+    scene = _random_scene(rng, 20, 120)
+    assert_allclose(lat.contact_offsets(*scene, E, NU), _brute_force(*scene), rtol=1e-12, atol=1e-25)
+
+
+def test_scene_offsets_reduce_to_grain_offsets_for_one_grain_in_six_walls():
+    forces = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    body1 = np.arange(6)                  # walls 0..5
+    body2 = np.full(6, 6)                 # the grain
+    radius = np.array([np.inf] * 6 + [R])
+    deformable = np.array([False] * 6 + [True])
+    assert_allclose(lat.contact_offsets(body1, body2, SIX_WALL_NORMALS, forces, radius, deformable, E, NU),
+                    lat.grain_offsets(SIX_WALL_NORMALS, forces, R, E, NU), rtol=1e-14)
+
+
+def test_scene_offsets_fast_for_ten_thousand_contacts():
+    rng = np.random.default_rng(2)
+    scene = _random_scene(rng, 2000, 10_000)
+    lat.contact_offsets(*scene, E, NU)
+    start = time.perf_counter()
+    for _ in range(5):
+        lat.contact_offsets(*scene, E, NU)
+    assert (time.perf_counter() - start) / 5 < 0.05
