@@ -1,0 +1,54 @@
+"""Shared fixtures: the repository root on sys.path, and YADE runs in a temporary folder."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPOSITORY_ROOT))
+
+
+def _require(executable: str) -> str:
+    path = shutil.which(executable)
+    if path is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"{executable} is not installed; CI must run every YADE test (see .ci/run)")
+        pytest.skip(f"{executable} not installed")
+    return path
+
+
+@pytest.fixture
+def run_yade(tmp_path):
+    """Run ``yade -n -x script args`` from the repository root; returns the CompletedProcess (checked)."""
+
+    def run(script: str | Path, *args: str, executable: str = "yade", timeout: float = 120.0):
+        yade = _require(executable)
+        completed = subprocess.run([yade, "-n", "-x", str(script), *map(str, args)], cwd=REPOSITORY_ROOT,
+                                   capture_output=True, text=True, timeout=timeout,
+                                   env={**os.environ, "HOME": str(tmp_path)})
+        if completed.returncode != 0:
+            raise AssertionError(f"YADE failed ({completed.returncode}):\n{completed.stdout}\n{completed.stderr}")
+        return completed
+
+    return run
+
+
+@pytest.fixture
+def run_case(run_yade, tmp_path):
+    """Run a case file in YADE into tmp_path/results; returns {run_id: (table, sidecar)}."""
+    from analysis import records
+
+    def run(case_file: str | Path, *extra: str):
+        results = tmp_path / "results"
+        run_yade(REPOSITORY_ROOT / "yade_scripts" / "run_case.py", str(case_file), "--results-dir", str(results),
+                 *extra)
+        return {json.loads(p.with_suffix(".json").read_text())["run_id"]: records.read_run(p)
+                for p in records.find_runs(results)}
+
+    return run
