@@ -7,26 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 PYTHON=/usr/bin/python3
 
-debian_packages=(yade python3-numpy python3-scipy python3-pandas python3-matplotlib python3-pytest)
-
-ensure_dependencies() {
-  local missing=()
-  command -v yade >/dev/null 2>&1 || missing+=(yade)
-  for module in numpy scipy pandas matplotlib pytest; do
-    [ -x "$PYTHON" ] && "$PYTHON" -c "import $module" >/dev/null 2>&1 || missing+=("python3-$module")
-  done
-  [ ${#missing[@]} -eq 0 ] && return 0
-  if [ "$(id -u)" -eq 0 ]; then
-    echo "installing missing Debian packages: ${missing[*]}"
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq && apt-get install -y -qq "${debian_packages[@]}" >/dev/null
-  else
-    echo "missing: ${missing[*]}. Run as root:  apt-get install -y ${debian_packages[*]}" >&2
-    exit 1
-  fi
-}
-
-ensure_dependencies
+tools/install_debian_packages.sh
 
 if [ $# -gt 0 ]; then cases=("$@"); else cases=(cases/*.toml); fi
 

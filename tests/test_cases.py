@@ -60,3 +60,11 @@ def test_levels_are_log_spaced_with_endpoints():
     levels = stress_levels({"sigma_min_pa": 1e5, "sigma_max_pa": 1e8, "n_levels": 31})
     assert len(levels) == 31 and abs(levels[0] - 1e5) < 1e-9 and abs(levels[-1] / 1e8 - 1) < 1e-14
     assert abs(levels[10] / 1e6 - 1) < 1e-12
+
+
+def test_schema_document_is_current():
+    from analysis.cases import schema
+    from analysis.schema import describe
+
+    document = (Path(__file__).parents[1] / "docs" / "case_schema.md").read_text()
+    assert describe(schema()) in document, "regenerate docs/case_schema.md (python3 -m analysis.cases --schema)"
