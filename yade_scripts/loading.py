@@ -7,7 +7,6 @@ used: it is ~0 for one centred sphere whatever the walls do.
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 
@@ -70,13 +69,16 @@ class LevelResult:
     @property
     def probe_volumetric_strain(self) -> float:
         """ln(V- / V+): the logarithmic volumetric strain between the probes (compression positive)."""
-        return math.log(self.low.state.volume_m3 / self.high.state.volume_m3)
+        return float(recording.log_volume_ratio(self.low.state, self.high.state))
 
     @property
     def bulk_modulus_pa(self) -> float:
-        """K0 = (sigma+ - sigma-) / ln(V- / V+) from the measured (not target) probe stresses."""
-        return ((self.high.state.effective_stress_pa - self.low.state.effective_stress_pa)
-                / self.probe_volumetric_strain)
+        """K0 = (sigma+ - sigma-) / ln(V- / V+) from the measured (not target) probe stresses.
+
+        Differences are taken in YADE's own precision before conversion to float.
+        """
+        stress_step = self.high.state.effective_stress_pa - self.low.state.effective_stress_pa
+        return float(stress_step / recording.log_volume_ratio(self.low.state, self.high.state))
 
 
 def probe_level(scene: Scene, target_pa: float) -> LevelResult:
