@@ -35,6 +35,7 @@ LEVEL_COLUMNS: dict[str, str] = {
     "wall_force_n": "N",
     "box_volume_m3": "m^3",
     "bulk_modulus_pa": "Pa",
+    "bulk_modulus_rel_uncertainty": "-",
     "probe_low_stress_pa": "Pa",
     "probe_high_stress_pa": "Pa",
     "probe_volumetric_strain": "-",

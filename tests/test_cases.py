@@ -63,8 +63,7 @@ def test_levels_are_log_spaced_with_endpoints():
 
 
 def test_schema_document_is_current():
-    from analysis.cases import schema
-    from analysis.schema import describe
+    from analysis.cases import schema_document
 
     document = (Path(__file__).parents[1] / "docs" / "case_schema.md").read_text()
-    assert describe(schema()) in document, "regenerate docs/case_schema.md (python3 -m analysis.cases --schema)"
+    assert document.strip() == schema_document().strip(), "regenerate: python3 -m analysis.cases --schema > docs/case_schema.md"

@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1]))
 import yade.config  # noqa: E402
 from yade import O  # noqa: E402
 
-from analysis import records  # noqa: E402
+from analysis import probes, records  # noqa: E402
 from analysis.cases import CaseError, Run, load_case, stress_levels  # noqa: E402
 from yade_scripts import loading  # noqa: E402
 from yade_scripts.scene import build_scene  # noqa: E402
@@ -55,6 +55,10 @@ def level_row(run: Run, scene, range_index: int, level_index: int, target: float
         "wall_force_n": centre.state.mean_wall_force_n,
         "box_volume_m3": float(centre.state.volume_m3),
         "bulk_modulus_pa": result.bulk_modulus_pa,
+        "bulk_modulus_rel_uncertainty": probes.modulus_relative_uncertainty(
+            float(result.low.state.effective_stress_pa), float(result.high.state.effective_stress_pa),
+            result.probe_volumetric_strain, probes.machine_epsilon(yade.config.highPrecisionBits),
+            max(result.low.law_residual, result.high.law_residual)),
         "probe_low_stress_pa": float(result.low.state.effective_stress_pa),
         "probe_high_stress_pa": float(result.high.state.effective_stress_pa),
         "probe_volumetric_strain": result.probe_volumetric_strain,
@@ -62,6 +66,20 @@ def level_row(run: Run, scene, range_index: int, level_index: int, target: float
         "stress_residual": max(e.stress_residual for e in (result.low, centre, result.high)),
         "law_residual": max(e.law_residual for e in (result.low, centre, result.high)),
     }
+
+
+def level_warnings(run: Run, scene, row: dict) -> list[str]:
+    """Validity and numerical-trust warnings for one recorded level (never silent results)."""
+    warnings = []
+    strain = probes.strain_warning(row["wall_approach_m"], scene.radius_m, scene.law.label)
+    if strain:
+        warnings.append(strain)
+    limit = run.config["numerics"]["modulus_uncertainty_warning"]
+    if row["bulk_modulus_rel_uncertainty"] > limit:
+        warnings.append(f"K0 at sigma'={row['sigma_target_pa']:.4g} Pa may be off by up to "
+                        f"{row['bulk_modulus_rel_uncertainty']:.2g} (probe too small for {yade.config.highPrecisionName}; "
+                        f"raise loading.probe_relative_size or use numerics.precision = 'float128')")
+    return warnings
 
 
 def load_partial(partial_csv: Path, digest: str) -> list[dict]:
@@ -98,6 +116,7 @@ def run_one(run: Run, results_dir: Path, progress: str) -> Path:
     started = time.perf_counter()
     scene = build_scene(run)
     engines = scene.engine_names()
+    warnings: list[str] = []
     if rows:
         print(f"{progress} {run.run_id}: resuming after {len(rows)} completed level(s)", flush=True)
     records.write_json_atomic(partial_csv.with_suffix(".json"), {"config_digest": digest, "run_id": run.run_id})
@@ -106,6 +125,10 @@ def run_one(run: Run, results_dir: Path, progress: str) -> Path:
             continue
         result = loading.probe_level(scene, target)
         rows.append(level_row(run, scene, range_index, level_index, target, result))
+        for warning in level_warnings(run, scene, rows[-1]):
+            if warning not in warnings:
+                warnings.append(warning)
+                print(f"warning: {run.run_id}: {warning}", file=sys.stderr, flush=True)
         records.write_rows_atomic(partial_csv, rows, records.LEVEL_COLUMNS)
         if position % 10 == 0 or position == len(schedule):
             print(f"{progress} {run.run_id}: level {position}/{len(schedule)} sigma'={target:.4g} Pa "
@@ -121,7 +144,7 @@ def run_one(run: Run, results_dir: Path, progress: str) -> Path:
                      "yade_precision": yade.config.highPrecisionName},
         "git": records.git_commit(), "started_utc": started_utc,
         "wall_seconds_total": wall_seconds, "steps_total": int(sum(row["steps"] for row in rows)),
-        "resumed_levels": len(done),
+        "resumed_levels": len(done), "warnings": warnings,
     })
     partial_csv.unlink(missing_ok=True)
     partial_csv.with_suffix(".json").unlink(missing_ok=True)
