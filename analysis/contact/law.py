@@ -18,18 +18,50 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from analysis.contact import hertz
-from analysis.schema import CaseError, Field
+from analysis.contact import hertz, linear, rough_gt, rough_power, tatara
+from analysis.schema import CaseError, Field, in_interval, positive
 
 RIGID_PLANE = np.inf
 
-BASE_LAWS: dict[str, ModuleType] = {"hertz": hertz}
-ROUGHNESS_LAWS: dict[str, ModuleType] = {}
+BASE_LAWS: dict[str, ModuleType] = {"hertz": hertz, "tatara": tatara, "linear": linear}
+ROUGHNESS_LAWS: dict[str, ModuleType] = {"rough_gt": rough_gt, "rough_power": rough_power}
+
+# Every law parameter a case can set; which ones a law uses: law_parameter_names().
+PARAMETER_FIELDS: dict[str, Field] = {
+    "rms_roughness_m": Field(float, rough_gt.DEFAULT_RMS_ROUGHNESS_M, "m",
+                             "rms roughness sigma_s of a grain surface (walls are smooth; two grains combine to "
+                             "sqrt(2) sigma_s). Default 0.25 um, silica-sand-like 1 mm grain; sweeps 0.05-1 um.",
+                             check=positive),
+    "asperity_radius_m": Field(float, rough_gt.DEFAULT_ASPERITY_RADIUS_M, "m",
+                               "rough_gt: asperity summit radius beta (default 50 um: sigma_s/beta = 5e-3).",
+                               check=positive),
+    "asperity_density_per_m2": Field(float, rough_gt.DEFAULT_ASPERITY_DENSITY_PER_M2, "1/m^2",
+                                     "rough_gt: areal summit density eta (default 3.2e9: eta beta sigma_s = 0.04).",
+                                     check=positive),
+    "roughness_exponent": Field(float, rough_power.DEFAULT_EXPONENT, "-",
+                                "rough_power: light-load exponent p of F ~ delta^p (2 gives stiffness ~ F^(1/2)).",
+                                check=in_interval(1.5, 10.0, closed_high=True)),
+    "transition_alpha": Field(float, rough_power.DEFAULT_TRANSITION_ALPHA, "-",
+                              "rough_power: GJM roughness parameter alpha = sigma R*/a0^2 at which the law joins "
+                              "the offset smooth base law.", check=in_interval(1e-4, 1.0, closed_high=True)),
+    "linear_calibration_overlap_m": Field(float, linear.DEFAULT_CALIBRATION_OVERLAP_M, "m",
+                                          "linear: overlap at which k delta equals the Hertz force.", check=positive),
+}
+
+_BASE_PARAMETERS = {"hertz": (), "tatara": (), "linear": ("linear_calibration_overlap_m",)}
+_ROUGHNESS_PARAMETERS = {
+    "none": (),
+    "rough_gt": ("rms_roughness_m", "asperity_radius_m", "asperity_density_per_m2"),
+    "rough_power": ("rms_roughness_m", "roughness_exponent", "transition_alpha"),
+}
 
 
 @dataclass(frozen=True)
 class ContactLaw:
-    """Normal force law for one material (E, nu) between grains or against rigid walls."""
+    """Normal force law for one material (E, nu) between grains or against rigid walls.
+
+    Frozen; hashable through a sorted view of ``parameters`` (usable as a cache key).
+    """
 
     base: str
     young_pa: float
@@ -53,26 +85,41 @@ class ContactLaw:
         """True when YADE's own Hertz-Mindlin law is exact for grain-grain contacts."""
         return self.base == "hertz" and self.roughness == "none" and not self.lateral_extension
 
-    def _kernel(self) -> ModuleType:
-        return BASE_LAWS[self.base]
+    def __hash__(self) -> int:
+        return hash((self.base, self.young_pa, self.poisson, self.lateral_extension, self.roughness,
+                     tuple(sorted(self.parameters.items()))))
+
+    def _kernel(self) -> tuple[ModuleType, dict[str, Any]]:
+        """The module that computes this law and the keyword arguments it takes."""
+        if self.roughness != "none":
+            return ROUGHNESS_LAWS[self.roughness], {"base": self.base, **self.parameters}
+        return BASE_LAWS[self.base], dict(self.parameters)
 
     def normal_force(self, overlap_m: ArrayLike, radius_m: ArrayLike,
                      partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
         """Pair force [N] at total overlap [m] (lateral extension not included)."""
-        return self._kernel().normal_force(overlap_m, radius_m, self.young_pa, self.poisson,
-                                           partner_radius_m, **self.parameters)
+        module, kwargs = self._kernel()
+        return module.normal_force(overlap_m, radius_m, self.young_pa, self.poisson, partner_radius_m, **kwargs)
 
     def normal_stiffness(self, overlap_m: ArrayLike, radius_m: ArrayLike,
                          partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
         """Tangent pair stiffness dF/d(overlap) [N/m]."""
-        return self._kernel().normal_stiffness(overlap_m, radius_m, self.young_pa, self.poisson,
-                                               partner_radius_m, **self.parameters)
+        module, kwargs = self._kernel()
+        return module.normal_stiffness(overlap_m, radius_m, self.young_pa, self.poisson, partner_radius_m, **kwargs)
 
     def overlap_from_force(self, force_n: ArrayLike, radius_m: ArrayLike,
                            partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
         """Inverse of :meth:`normal_force` [m]."""
-        return self._kernel().overlap_from_force(force_n, radius_m, self.young_pa, self.poisson,
-                                                 partner_radius_m, **self.parameters)
+        module, kwargs = self._kernel()
+        return module.overlap_from_force(force_n, radius_m, self.young_pa, self.poisson, partner_radius_m, **kwargs)
+
+    def roughness_parameter(self, force_n: ArrayLike, radius_m: ArrayLike,
+                            partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
+        """GJM alpha = sigma R*/a0^2 at force F (0 for a smooth law): alpha < 0.05 means Hertz-like."""
+        if self.roughness == "none":
+            return np.zeros(np.broadcast_shapes(np.shape(force_n), np.shape(radius_m), np.shape(partner_radius_m)))
+        return rough_power.roughness_parameter(force_n, radius_m, self.young_pa, self.poisson, partner_radius_m,
+                                               self.parameters["rms_roughness_m"])
 
 
 def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> ContactLaw:
@@ -81,14 +128,22 @@ def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> Cont
     base = table.pop("base", "hertz")
     lateral = bool(table.pop("lateral_extension", False))
     roughness = table.pop("roughness", "none")
-    parameters = {key: value for key, value in table.items() if key in law_parameter_names(base, roughness)}
+    if base not in BASE_LAWS:
+        raise CaseError("law.base", f"unknown value {base!r}; allowed: {', '.join(map(repr, BASE_LAWS))}")
+    if roughness != "none" and roughness not in ROUGHNESS_LAWS:
+        raise CaseError("law.roughness", f"unknown value {roughness!r}; allowed: 'none', "
+                                         f"{', '.join(map(repr, ROUGHNESS_LAWS))}")
+    if roughness != "none" and base == "linear":
+        raise CaseError("law.roughness", "roughness composes with the elastic bases (hertz, tatara), not 'linear'")
+    parameters = {key: float(table.get(key, PARAMETER_FIELDS[key].default))
+                  for key in sorted(law_parameter_names(base, roughness))}
     return ContactLaw(base=base, young_pa=float(young_pa), poisson=float(poisson),
                       lateral_extension=lateral, roughness=roughness, parameters=parameters)
 
 
 def law_parameter_names(base: str, roughness: str) -> set[str]:
     """Names of the ``[law]`` keys that the chosen base and roughness use."""
-    return set()
+    return set(_BASE_PARAMETERS.get(base, ())) | set(_ROUGHNESS_PARAMETERS.get(roughness, ()))
 
 
 def law_fields() -> dict[str, Field]:
@@ -97,8 +152,11 @@ def law_fields() -> dict[str, Field]:
         "base": Field(str, "hertz", "-", "Smooth base law of every contact.", choices=tuple(BASE_LAWS)),
         "lateral_extension": Field(bool, False, "-",
                                    "Add Tatara's lateral extension (Poisson effect) of each grain to its overlaps."),
-        "roughness": Field(str, "none", "-", "Surface-roughness model on top of the base law.",
+        "roughness": Field(str, "none", "-", "Surface-roughness model on top of the base law (rough_gt: "
+                                             "Greenwood-Tripp 1967 numerical; rough_power: closed-form power law "
+                                             "joined to the offset base law).",
                            choices=("none", *ROUGHNESS_LAWS)),
+        **PARAMETER_FIELDS,
     }
 
 
@@ -107,3 +165,17 @@ def validate_law(config: dict[str, Any]) -> None:
     law = config["law"]
     if law["lateral_extension"] and law["base"] == "linear":
         raise CaseError("law.lateral_extension", "is defined for the elastic bases (hertz, tatara), not 'linear'")
+    if law.get("roughness", "none") != "none" and law["base"] == "linear":
+        raise CaseError("law.roughness", "composes with the elastic bases (hertz, tatara), not 'linear'")
+    radius = config.get("packing", {}).get("radius_m")
+    if law.get("roughness", "none") != "none" and radius is not None:
+        sigma = law.get("rms_roughness_m", PARAMETER_FIELDS["rms_roughness_m"].default)
+        if not sigma < 0.01 * radius:
+            raise CaseError("law.rms_roughness_m", f"must be < 1 % of packing.radius_m ({radius:g} m) for a thin "
+                                                   f"rough layer, got {sigma:g} m")
+    if law.get("roughness") == "rough_gt":
+        sigma = law.get("rms_roughness_m", PARAMETER_FIELDS["rms_roughness_m"].default)
+        beta = law.get("asperity_radius_m", PARAMETER_FIELDS["asperity_radius_m"].default)
+        if not sigma < beta:
+            raise CaseError("law.asperity_radius_m", f"must exceed law.rms_roughness_m ({sigma:g} m): "
+                                                     f"Greenwood-Williamson asperities are blunt, got {beta:g} m")

@@ -1,0 +1,407 @@
+"""Greenwood & Tripp (1967) rough sphere: Greenwood-Williamson asperities on an elastic half-space.
+
+Model (Greenwood & Tripp 1967, J. Appl. Mech. 34 153-159; Johnson, *Contact Mechanics*, 1985,
+Sec. 13.5, Eqs. 13.19-13.23). A smooth sphere (radius R*, combined modulus E*) presses on a
+nominally flat rough surface whose asperity summits have Gaussian heights (rms sigma), tip radius
+beta and areal density eta. With z the summit height above the mean plane and d(r) the gap between
+the mean plane and the deformed sphere,
+
+    p(r) = (4/3) eta E* sqrt(beta) * int_{d(r)}^{z_c} (z - d)^(3/2) phi(z) dz         (asperity pressure)
+    d(r) = -delta_mp + r^2/(2R*) + w(r)                                              (gap)
+    w(r) = (4/(pi E*)) int_0^inf p(t) t/(r+t) K(2 sqrt(rt)/(r+t)) dt                  (Boussinesq, axisymmetric)
+    F    = int_0^inf 2 pi r p(r) dr
+
+Numerics: rings of uniform width on 0 <= r <= sqrt(2 R* delta) (no asperity can touch beyond),
+piecewise-constant pressure; the influence matrix is built from the closed-form deflection of a
+uniformly loaded disc (Johnson 1985, Eqs. 3.39-3.40), so the logarithmic kernel singularity is
+integrated exactly; the gap equation is solved by Newton's method (dense Jacobian) with
+continuation in delta. In units sigma (vertical) and sqrt(R* sigma) (horizontal) the problem has one
+parameter, lambda = (4/3) eta sigma sqrt(beta R*) (= 3 mu / (4 sqrt 2) with Greenwood & Tripp's mu),
+and F = E* sqrt(R*) sigma^(3/2) Fhat(delta/sigma; lambda), Hertz being Fhat = (4/3) (delta/sigma)^(3/2).
+Fhat is tabulated once per lambda (``functools.lru_cache``, ~1 s, 193 nodes) on delta/sigma in [1e-3, 1e5]
+and interpolated monotonically (PCHIP of log F against log delta), so F, dF/d delta and the inverse
+are vectorised and C^1. Below the table: the rigid light-load limit (closed form, see
+:func:`light_load_force`); above it: Hertz with the offset reached at the table end (the true offset
+still grows like F^(2/9); at delta/sigma = 1e5 this is far beyond any strain of interest).
+
+Conventions (modelling choices of this package):
+
+* Summit heights are Gaussian truncated at z_c = 3 sigma (``HEIGHT_CUTOFF_SIGMAS``): the
+  DEM overlap delta is measured from first touch of the highest summits, delta = delta_mp + 3 sigma,
+  so F = 0 for delta <= 0 as every kernel requires; delta_mp is the approach of the mean planes.
+* sigma is the combined roughness: sigma_s against a smooth rigid wall, sqrt(2) sigma_s between two
+  identical rough grains (same eta and beta for the sum surface).
+* Composition with a smooth base law: compliances add, delta(F) = delta_GT(F) + (delta_base(F) -
+  delta_Hertz(F)); for Tatara the added term is minus its extensive term.
+
+Defaults, for a silica-sand-like 1 mm grain: sigma_s = 0.25 um, beta = 50 um (sigma/beta = 5e-3),
+eta = 3.2e9 m^-2 (eta beta sigma = 0.04). Typical engineering surfaces have eta beta sigma ~ 0.03-0.05
+and sigma/beta ~ 1e-3-1e-2 (Greenwood & Williamson 1966, Proc. R. Soc. A 295 300-319; Johnson 1985
+Sec. 13.2). The GJM parameter alpha = sigma R*/a0^2 (Greenwood, Johnson & Matsubara 1984, Wear 100
+47-57), a0 the smooth Hertz radius, measures roughness: alpha < 0.05 and Hertz is good to a few per
+cent. Units: m, Pa, N.
+"""
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import functools
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.interpolate import PchipInterpolator
+from scipy.special import ellipe, ellipk
+
+from analysis.contact import hertz, tatara
+from analysis.contact.rough_power import combined_roughness, roughness_parameter  # noqa: F401  (re-exported)
+
+RIGID_PLANE = np.inf
+DEFAULT_RMS_ROUGHNESS_M = 0.25e-6
+DEFAULT_ASPERITY_RADIUS_M = 50.0e-6
+DEFAULT_ASPERITY_DENSITY_PER_M2 = 3.2e9
+HEIGHT_CUTOFF_SIGMAS = 3.0
+SMOOTH_BASES = ("hertz", "tatara")
+
+_LOWEST_HEIGHT = -8.5                 # phi(z) below is < 1e-16: ignored
+_N_RINGS = 160
+_TABLE_MIN, _TABLE_MAX = 1e-3, 1e5
+_TABLE_DENSE = (0.03, 300.0)           # the knee between the asperity and the Hertz regimes
+_POINTS_PER_DECADE, _DENSE_POINTS_PER_DECADE = 16, 32
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(64)
+
+
+# ----------------------------------------------------------------------------- asperity integrals
+def height_integral(order: float, h: ArrayLike) -> np.ndarray:
+    """F_order(h) = int_h^{z_c} (s - h)^order phi(s) ds, phi the standard normal density (heights / sigma).
+
+    Substitution s = h + u^2 removes the endpoint singularity; 64-point Gauss-Legendre on u.
+    """
+    h = np.asarray(h, dtype=float)
+    cut = HEIGHT_CUTOFF_SIGMAS
+    hc = np.minimum(h, cut)
+    u_lo = np.sqrt(np.clip(_LOWEST_HEIGHT - hc, 0.0, None))
+    u_hi = np.sqrt(cut - hc)
+    half = 0.5 * (u_hi - u_lo)
+    u = (u_lo + half)[..., None] + half[..., None] * _NODES
+    s = hc[..., None] + u ** 2
+    integrand = 2.0 * u ** (2.0 * order + 1.0) * np.exp(-0.5 * s ** 2) / np.sqrt(2.0 * np.pi)
+    return np.where(h < cut, half * (integrand @ _WEIGHTS), 0.0)
+
+
+# ----------------------------------------------------------------------------- elastic influence
+def _disc_deflection(r: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Surface deflection at r of unit pressure on a disc of radius c, for E* = 1 (Johnson 1985, 3.39-3.40)."""
+    r, c = np.broadcast_arrays(r, c)
+    out = np.zeros(r.shape)
+    inside = (r <= c) & (c > 0)
+    out[inside] = 4.0 * c[inside] / np.pi * ellipe((r[inside] / c[inside]) ** 2)
+    outside = (r > c) & (c > 0)
+    m = (c[outside] / r[outside]) ** 2
+    out[outside] = 4.0 * r[outside] / np.pi * (ellipe(m) - (1.0 - m) * ellipk(m))
+    return out
+
+
+@functools.lru_cache(maxsize=4)
+def _unit_influence(n_rings: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ring edges, mid-points and deflection matrix on the unit disc (E* = 1)."""
+    edges = np.linspace(0.0, 1.0, n_rings + 1)
+    mids = 0.5 * (edges[1:] + edges[:-1])
+    discs = _disc_deflection(mids[:, None], edges[None, :])
+    return edges, mids, discs[:, 1:] - discs[:, :-1]
+
+
+# ----------------------------------------------------------------------------- the dimensionless solve
+@contextlib.contextmanager
+def _single_threaded_blas():
+    """Run small dense solves on one OpenBLAS thread (7x faster for 160x160 on a busy 2-core box).
+
+    The previous thread count is restored; without OpenBLAS this does nothing.
+    """
+    try:
+        library = ctypes.CDLL("libopenblas.so.0")
+        previous = int(library.openblas_get_num_threads())
+        library.openblas_set_num_threads(1)
+    except (OSError, AttributeError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        library.openblas_set_num_threads(previous)
+
+
+def light_load_force(overlap_sigmas: ArrayLike, lam: float) -> np.ndarray:
+    """Fhat for a rigid sphere on the rigid-backed asperities (w = 0): (4 pi/5) lambda F_{5/2}(z_c - delta/sigma).
+
+    Exact limit at light load (by hand: substitute h = z_c - delta + rho^2/2 in F = 2 pi int rho p drho).
+    Its first-touch behaviour is Fhat ~ (8 pi/35) lambda phi(z_c) (delta/sigma)^(7/2).
+    """
+    return 0.8 * np.pi * lam * height_integral(2.5, HEIGHT_CUTOFF_SIGMAS - np.asarray(overlap_sigmas, dtype=float))
+
+
+def solve_dimensionless(overlap_sigmas: ArrayLike, lam: float, n_rings: int = _N_RINGS) -> dict[str, np.ndarray]:
+    """Solve the GT problem at increasing delta/sigma values; returns force Fhat and the last profile.
+
+    Units: heights in sigma, radii in sqrt(R* sigma), pressure in (4/3) eta E* sqrt(beta) sigma^(3/2).
+    """
+    overlaps = np.asarray(overlap_sigmas, dtype=float)
+    if np.any(np.diff(overlaps) <= 0):
+        raise ValueError("overlaps must increase (continuation)")
+    edges, mids, unit_matrix = _unit_influence(n_rings)
+    ring_area = np.diff(edges ** 2)                        # (c_{j+1}^2 - c_j^2), unit disc
+    forces = np.empty_like(overlaps)
+    previous_rho, previous_w = None, None
+    eye = np.eye(n_rings)
+    for index, overlap in enumerate(overlaps):
+        rho_max = np.sqrt(2.0 * overlap)
+        rho = rho_max * mids
+        kernel = lam * rho_max * unit_matrix
+        base = HEIGHT_CUTOFF_SIGMAS - overlap + 0.5 * rho ** 2
+        w = np.zeros(n_rings) if previous_rho is None else np.interp(rho, previous_rho, previous_w)
+        gap = base + w
+        for _ in range(100):
+            pressure = height_integral(1.5, gap)
+            residual = gap - base - kernel @ pressure
+            jacobian = eye + kernel * (1.5 * height_integral(0.5, gap))[None, :]
+            step = np.linalg.solve(jacobian, -residual)
+            # backtracking on the residual norm keeps the first steps of a new load level safe
+            norm = np.max(np.abs(residual))
+            t = 1.0
+            while t > 1e-4:
+                trial = gap + t * step
+                trial_residual = trial - base - kernel @ height_integral(1.5, trial)
+                if np.max(np.abs(trial_residual)) < (1.0 - 0.25 * t) * norm or norm < 1e-13:
+                    break
+                t *= 0.5
+            gap = gap + t * step
+            if np.max(np.abs(t * step)) < 1e-12 * (1.0 + np.max(np.abs(gap))):
+                break
+        else:  # pragma: no cover - never seen
+            raise RuntimeError(f"rough_gt: Newton did not converge at delta/sigma = {overlap:g}")
+        pressure = height_integral(1.5, gap)
+        forces[index] = np.pi * lam * rho_max ** 2 * (pressure @ ring_area)
+        previous_rho, previous_w = rho, gap - base
+    return {"force": forces, "rho": previous_rho, "gap": gap, "pressure": pressure}
+
+
+def _table_overlaps() -> np.ndarray:
+    """delta/sigma nodes: 16 per decade, 32 per decade across the knee (interpolation error < 1e-5)."""
+    def span(low, high, per_decade):
+        return np.logspace(np.log10(low), np.log10(high), int(round(np.log10(high / low) * per_decade)) + 1)
+    return np.concatenate([span(_TABLE_MIN, _TABLE_DENSE[0], _POINTS_PER_DECADE)[:-1],
+                           span(*_TABLE_DENSE, _DENSE_POINTS_PER_DECADE)[:-1],
+                           span(_TABLE_DENSE[1], _TABLE_MAX, _POINTS_PER_DECADE)])
+
+
+class _Table:
+    """Monotone C^1 interpolant of log Fhat(log delta/sigma) for one lambda, with both tails."""
+
+    def __init__(self, lam: float):
+        self.lam = lam
+        self.x = np.log(_table_overlaps())
+        with _single_threaded_blas():
+            self.y = np.log(solve_dimensionless(np.exp(self.x), lam)["force"])
+        self.forward = PchipInterpolator(self.x, self.y, extrapolate=False)
+        self.slope = self.forward.derivative()
+        self.backward = PchipInterpolator(self.y, self.x, extrapolate=False)
+        # light-load tail: closed-form rigid limit scaled to meet the first table point
+        self.light_scale = np.exp(self.y[0]) / float(light_load_force(_TABLE_MIN, lam))
+        # heavy-load tail: Hertz with the offset reached at the table end
+        top_force = np.exp(self.y[-1])
+        self.heavy_offset = _TABLE_MAX - (0.75 * top_force) ** (2.0 / 3.0)
+
+    # Fhat and dFhat/d(delta/sigma) -------------------------------------------------------------
+    def force(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        s = np.asarray(s, dtype=float)
+        force = np.zeros(s.shape)
+        slope = np.zeros(s.shape)
+        low = (s > 0) & (s < _TABLE_MIN)
+        mid = (s >= _TABLE_MIN) & (s <= _TABLE_MAX)
+        high = s > _TABLE_MAX
+        if np.any(low):
+            cut = HEIGHT_CUTOFF_SIGMAS
+            force[low] = self.light_scale * light_load_force(s[low], self.lam)
+            slope[low] = self.light_scale * 0.8 * np.pi * self.lam * 2.5 * height_integral(1.5, cut - s[low])
+        if np.any(mid):
+            x = np.log(s[mid])
+            force[mid] = np.exp(self.forward(x))
+            slope[mid] = force[mid] * self.slope(x) / s[mid]
+        if np.any(high):
+            excess = s[high] - self.heavy_offset
+            force[high] = (4.0 / 3.0) * excess ** 1.5
+            slope[high] = 2.0 * np.sqrt(excess)
+        return force, slope
+
+    def overlap(self, force: np.ndarray) -> np.ndarray:
+        force = np.asarray(force, dtype=float)
+        out = np.zeros(force.shape)
+        f_min, f_max = np.exp(self.y[0]), np.exp(self.y[-1])
+        mid = (force >= f_min) & (force <= f_max)
+        high = force > f_max
+        low = (force > 0) & (force < f_min)
+        if np.any(mid):
+            guess = np.exp(self.backward(np.log(force[mid])))
+            for _ in range(3):  # Newton polish on the forward interpolant: exact inverse of force()
+                value, slope = self.force(guess)
+                guess = np.clip(guess - (value - force[mid]) / slope, _TABLE_MIN, _TABLE_MAX)
+            out[mid] = guess
+        if np.any(high):
+            out[high] = self.heavy_offset + (0.75 * force[high]) ** (2.0 / 3.0)
+        if np.any(low):
+            # first touch: Fhat ~ C s^(7/2); Newton from that guess on the closed form
+            guess = _TABLE_MIN * (force[low] / f_min) ** (2.0 / 7.0)
+            for _ in range(30):
+                value, slope = self.force(guess)
+                new = np.clip(guess - (value - force[low]) / np.maximum(slope, 1e-300), 0.5 * guess, 2.0 * guess)
+                done = np.abs(new - guess) <= 1e-15 * guess
+                guess = new
+                if np.all(done):
+                    break
+            out[low] = guess
+        return out
+
+
+@functools.lru_cache(maxsize=64)
+def table(lam: float) -> _Table:
+    """The tabulated dimensionless law for one lambda (cached)."""
+    return _Table(lam)
+
+
+# ----------------------------------------------------------------------------- dimensional kernels
+def gt_parameter(radius_m: ArrayLike, partner_radius_m: ArrayLike = RIGID_PLANE,
+                 rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
+                 asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
+                 asperity_density_per_m2: float = DEFAULT_ASPERITY_DENSITY_PER_M2) -> np.ndarray:
+    """lambda = (4/3) eta sigma sqrt(beta R*) (Greenwood & Tripp's mu = (8/3) eta sigma sqrt(2 beta R*) = 2 sqrt2 lambda)."""
+    sigma = combined_roughness(rms_roughness_m, partner_radius_m)
+    return (4.0 / 3.0) * asperity_density_per_m2 * sigma * np.sqrt(
+        asperity_radius_m * hertz.effective_radius(radius_m, partner_radius_m))
+
+
+def _groups(lam: np.ndarray):
+    keys = np.round(lam, 12 - int(np.floor(np.log10(np.max(lam))))) if lam.size else lam
+    unique, inverse = np.unique(keys, return_inverse=True)
+    return unique, inverse.reshape(lam.shape)
+
+
+def _prepare(radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
+             asperity_density_per_m2, *values):
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in
+                                   (radius_m, young_pa, poisson, partner_radius_m, *values)))
+    radius, young, nu, partner = arrays[:4]
+    sigma = combined_roughness(rms_roughness_m, partner)
+    r_eff = hertz.effective_radius(radius, partner)
+    e_eff = hertz.effective_modulus(young, nu, partner)
+    scale = e_eff * np.sqrt(r_eff) * sigma ** 1.5           # N per unit Fhat
+    lam = gt_parameter(radius, partner, rms_roughness_m, asperity_radius_m, asperity_density_per_m2)
+    return radius, young, nu, partner, sigma, scale, lam, arrays[4:]
+
+
+def _gt_force(overlap, sigma, scale, lam):
+    force = np.zeros(overlap.shape)
+    slope = np.zeros(overlap.shape)
+    if overlap.size == 0:
+        return force, slope
+    unique, inverse = _groups(lam)
+    for index, key in enumerate(unique):
+        members = inverse == index
+        f_hat, k_hat = table(float(key)).force(overlap[members] / sigma[members])
+        force[members] = scale[members] * f_hat
+        slope[members] = scale[members] * k_hat / sigma[members]
+    return force, slope
+
+
+def _gt_overlap(force, sigma, scale, lam):
+    overlap = np.zeros(force.shape)
+    if force.size == 0:
+        return overlap
+    unique, inverse = _groups(lam)
+    for index, key in enumerate(unique):
+        members = inverse == index
+        overlap[members] = sigma[members] * table(float(key)).overlap(force[members] / scale[members])
+    return overlap
+
+
+def _check(base: str, rms_roughness_m: float) -> None:
+    if base not in SMOOTH_BASES:
+        raise ValueError(f"rough_gt: base must be one of {SMOOTH_BASES}, got {base!r}")
+    if not rms_roughness_m > 0:
+        raise ValueError("rough_gt: rms_roughness_m must be > 0 (sigma = 0 is the smooth base law)")
+
+
+def normal_force(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
+                 partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
+                 rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
+                 asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
+                 asperity_density_per_m2: float = DEFAULT_ASPERITY_DENSITY_PER_M2) -> np.ndarray:
+    """F(delta) [N], delta measured from first touch of the highest summits; 0 for delta <= 0."""
+    _check(base, rms_roughness_m)
+    radius, young, nu, partner, sigma, scale, lam, (overlap,) = _prepare(
+        radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
+        asperity_density_per_m2, overlap_m)
+    overlap = np.clip(overlap, 0.0, None)
+    force, slope = _gt_force(overlap, sigma, scale, lam)
+    if base == "tatara":
+        force = _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sigma, scale, lam)[0]
+    return force
+
+
+def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
+                     partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
+                     rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
+                     asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
+                     asperity_density_per_m2: float = DEFAULT_ASPERITY_DENSITY_PER_M2) -> np.ndarray:
+    """Tangent dF/d(delta) [N/m] (derivative of the C^1 interpolant; series compliances for Tatara)."""
+    _check(base, rms_roughness_m)
+    radius, young, nu, partner, sigma, scale, lam, (overlap,) = _prepare(
+        radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
+        asperity_density_per_m2, overlap_m)
+    overlap = np.clip(overlap, 0.0, None)
+    force, slope = _gt_force(overlap, sigma, scale, lam)
+    if base == "tatara":
+        slope = _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sigma, scale, lam)[1]
+    return slope
+
+
+def overlap_from_force(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
+                       partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
+                       rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
+                       asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
+                       asperity_density_per_m2: float = DEFAULT_ASPERITY_DENSITY_PER_M2) -> np.ndarray:
+    """delta(F) [m] = delta_GT(F) (+ delta_Tatara(F) - delta_Hertz(F) for the Tatara base)."""
+    _check(base, rms_roughness_m)
+    radius, young, nu, partner, sigma, scale, lam, (force,) = _prepare(
+        radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
+        asperity_density_per_m2, force_n)
+    force = np.clip(force, 0.0, None)
+    overlap = _gt_overlap(force, sigma, scale, lam)
+    if base == "tatara":
+        overlap = overlap - tatara.extensive_overlap(force, radius, young, nu, partner)
+    return overlap
+
+
+def _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sigma, scale, lam):
+    """Solve delta_GT(F) - T(F) = delta for F, T being Tatara's extensive term.
+
+    Unknown x = delta_GT (the overlap the rough Hertzian contact alone would need): x - T(F_GT(x)) = delta,
+    Newton with derivative 1 - T'(F) k_GT(x) (> 0: T' ~ 0.1/(E R) is far below 1/k_GT), from x = delta
+    (a lower bound, T >= 0). Returns F and the series tangent 1/(1/k_GT - T').
+    """
+    x = overlap.copy()
+    f, k = force, slope
+    active = overlap > 0
+    for _ in range(30):
+        extensive = tatara.extensive_overlap(f, radius, young, nu, partner)
+        t_slope = tatara.extensive_compliance(f, radius, young, nu, partner)
+        g = x - extensive - overlap
+        new = np.maximum(x - g / (1.0 - t_slope * k), overlap)
+        done = np.abs(new - x) <= 1e-15 * np.maximum(x, 1e-300)
+        x = np.where(active, new, x)
+        f, k = _gt_force(x, sigma, scale, lam)
+        active &= ~done
+        if not active.any():
+            break
+    t_slope = tatara.extensive_compliance(f, radius, young, nu, partner)
+    with np.errstate(divide="ignore"):
+        stiffness = np.where(k > 0, 1.0 / (1.0 / np.where(k > 0, k, 1.0) - t_slope), 0.0)
+    return np.where(overlap > 0, f, 0.0), stiffness
