@@ -1,27 +1,244 @@
-"""Packings inside the six rigid walls: the case ``[packing]`` schema and packing labels.
+"""Packings inside the six rigid walls: the case ``[packing]`` schema, labels and fabric statistics.
 
-(Fabric statistics, lattice and random-packing descriptions are added here as they are built.)
+Kinds (``packing.kind``):
+
+* ``single_grain``  one sphere touching the six walls (Constandinou & Hanley 2022).
+* ``simple_cubic``  k x k x k equal spheres on a cubic lattice of spacing 2R, each touching its six
+                    neighbours; the outer layer touches the walls (k = ``lattice_cells``).
+* ``fcc``           face-centred cubic lattice of equal spheres, m x m x m conventional cells of side
+                    a = 2 sqrt(2) R with the cube faces against the walls (m = ``lattice_cells``);
+                    N = ((2m + 1)^3 + 1) / 2 spheres, 12 contacts in the bulk.
+* ``random``        ``n_grains`` spheres from YADE's ``makeCloud`` (seeded), compacted by the six
+                    servo walls to ``preparation_stress_pa`` with ``preparation_friction_deg``, then
+                    switched to the test friction ``friction_deg``. Radii: ``size_distribution`` =
+                    ``mono`` (all R), ``uniform`` (R (1 +- radius_spread), makeCloud's rRelFuzz) or
+                    ``graded`` (the sand-like mass grading :data:`GRADED_PSD` scaled to mean radius R).
+
+Fabric statistics of a state (:func:`fabric_statistics`) are pure NumPy on contact arrays, so
+the tests can check them without YADE. Rattlers: grains with fewer than 4 force-carrying contacts
+(walls included), removed iteratively (a grain that loses contacts when its rattler neighbours go
+may become a rattler); Z = 2 N_c / N_mech counts only grain-grain contacts between mechanical
+grains, plus wall contacts of mechanical grains counted once each (wall contacts are reported
+separately too).
 """
 from __future__ import annotations
 
+import math
 from typing import Any
 
-from analysis.schema import Field, positive
+import numpy as np
+
+from analysis.schema import CaseError, Field, in_interval, non_negative, positive
+
+KINDS = ("single_grain", "simple_cubic", "fcc", "random")
+SIZE_DISTRIBUTIONS = ("mono", "uniform", "graded")
+
+# Sand-like grading by mass (a uniformly graded medium sand, Cu = D60/D10 ~ 1.9): diameters relative to
+# the mean diameter, and cumulative mass fraction passing. makeCloud takes sieve diameters (psdSizes) and
+# cumulative fractions (psdCumm); with distributeMass=True the fractions are by mass, as a sieve curve is.
+GRADED_PSD = {"relative_diameters": (0.5, 0.7, 0.85, 1.0, 1.2, 1.5),
+              "cumulative_mass": (0.0, 0.10, 0.30, 0.55, 0.85, 1.0)}
+
+# Extra level-table columns written for packings (after records.LEVEL_COLUMNS), with their units.
+PACKING_COLUMNS: dict[str, str] = {
+    "n_grains": "-",
+    "porosity": "-",
+    "coordination_number": "-",
+    "rattler_fraction": "-",
+    "wall_contact_fraction": "-",
+    "n_contacts": "-",
+    "mean_contact_force_n": "N",
+    "contact_force_cov": "-",
+    "max_contact_force_ratio": "-",
+    "unbalanced_force": "-",
+    "love_weber_stress_pa": "Pa",
+    "love_weber_rel_diff": "-",
+    "emt_bulk_modulus_pa": "Pa",
+    "emt_affine_bulk_modulus_pa": "Pa",
+    "shear_modulus_pa": "Pa",
+    "shear_probe_strain": "-",
+    "wall_stress_anisotropy": "-",
+}
 
 
 def packing_fields() -> dict[str, Field]:
     """Schema of the case ``[packing]`` table."""
     return {
-        "kind": Field(str, "single_grain", "-", "Packing inside the six rigid walls.", choices=("single_grain",)),
+        "kind": Field(str, "single_grain", "-", "Packing inside the six rigid walls (see analysis/packing.py).",
+                      choices=KINDS),
         "radius_m": Field(float, 1.0e-3, "m", "Grain radius R (mean radius for polydisperse packings).",
                           check=positive),
+        "lattice_cells": Field(int, 4, "-", "Lattices: spheres per edge k (simple_cubic, N = k^3) or conventional "
+                                            "cells per edge m (fcc, N = ((2m+1)^3+1)/2).",
+                               check=lambda v: None if 1 <= v <= 40 else "must be in [1, 40]"),
+        "n_grains": Field(int, 1000, "-", "Random packings: number of spheres N.",
+                          check=lambda v: None if 2 <= v <= 100_000 else "must be in [2, 100000]"),
+        "size_distribution": Field(str, "mono", "-", "Random packings: radii all R (mono), uniform in "
+                                                     "R(1 +- radius_spread) (uniform), or the sand-like "
+                                                     "GRADED_PSD (graded).", choices=SIZE_DISTRIBUTIONS),
+        "radius_spread": Field(float, 0.2, "-", "Uniform size distribution: relative half-width z of the radii.",
+                               check=in_interval(0.0, 0.9)),
+        "seed": Field(int, 1, "-", "Random packings: makeCloud seed (same seed, same packing).",
+                      check=lambda v: None if v >= 1 else "must be >= 1 (YADE treats <= 0 as 'from the clock')"),
+        "initial_solid_fraction": Field(float, 0.25, "-", "Random packings: solid fraction of the makeCloud gas "
+                                                          "the walls start from.", check=in_interval(0.01, 0.45)),
+        "preparation_stress_pa": Field(float, 0.0, "Pa", "Random packings: stress of the compaction stage; 0 means "
+                                                         "the lowest stress level of the case.", check=non_negative),
+        "preparation_friction_deg": Field(float, 0.0, "deg", "Inter-grain friction angle while compacting (0 gives "
+                                                             "the densest state, larger values looser ones).",
+                                          check=in_interval(0.0, 90.0)),
+        "friction_deg": Field(float, 0.0, "deg", "Inter-grain friction angle of the test (walls stay frictionless). "
+                                                 "> 0 adds Mindlin tangential stiffness and free rotations.",
+                              check=in_interval(0.0, 90.0)),
+        "unbalanced_force_tolerance": Field(float, 1.0e-4, "-", "Assemblies: equilibrium also needs YADE's "
+                                                                "unbalancedForce below this.",
+                                            check=in_interval(1e-14, 1.0)),
+        "damping": Field(float, 0.3, "-", "Assemblies: NewtonIntegrator non-viscous damping (statics do not "
+                                          "depend on it; single grain uses numerics.damping).",
+                         check=in_interval(0.0, 1.0)),
+        "density_scaling": Field(bool, True, "-", "Random packings: GlobalStiffnessTimeStepper with density "
+                                                  "scaling (masses do not enter the statics).",),
+        "shear_probe": Field(bool, False, "-", "Also measure G0 by deviatoric strain probes eps_xx = -eps_yy "
+                                               "(walls held) at every level.",),
+        "shear_probe_strain": Field(float, 1.0e-5, "-", "Deviatoric probe size: eps_xx = -eps_yy = +-this.",
+                                    check=in_interval(1e-12, 1e-2)),
     }
 
 
 def validate_packing(config: dict[str, Any]) -> None:
     """Cross-field checks of a validated case's ``[packing]`` table (raises CaseError)."""
+    packing = config["packing"]
+    kind = packing["kind"]
+    if kind != "random" and packing["size_distribution"] != "mono":
+        raise CaseError("packing.size_distribution", f"only random packings can be polydisperse; "
+                                                     f"a {kind} lattice needs identical spheres ('mono')")
+    if kind != "random" and packing["preparation_friction_deg"] > 0:
+        raise CaseError("packing.preparation_friction_deg", f"a {kind} packing is built on its lattice, "
+                                                            "not compacted: leave it 0")
+    if kind == "single_grain" and packing["shear_probe"]:
+        raise CaseError("packing.shear_probe", "one grain between frictionless walls has no shear stiffness")
+    if kind == "simple_cubic" and packing["lattice_cells"] > 20:
+        raise CaseError("packing.lattice_cells", "simple_cubic supports k <= 20 (8000 spheres)")
+    if kind == "fcc" and packing["lattice_cells"] > 12:
+        raise CaseError("packing.lattice_cells", "fcc supports m <= 12 (7813 spheres)")
+    if kind == "random":
+        lowest = min(r["sigma_min_pa"] for r in config["loading"]["ranges"])
+        if packing["preparation_stress_pa"] > lowest:
+            raise CaseError("packing.preparation_stress_pa",
+                            f"{packing['preparation_stress_pa']:g} Pa exceeds the lowest stress level "
+                            f"({lowest:g} Pa): the first levels would be unloading")
+        if packing["size_distribution"] == "uniform" and packing["radius_spread"] <= 0:
+            raise CaseError("packing.radius_spread", "must be > 0 for size_distribution = 'uniform' (use 'mono')")
+
+
+def grain_count(packing: dict[str, Any]) -> int:
+    kind = packing["kind"]
+    if kind == "single_grain":
+        return 1
+    if kind == "simple_cubic":
+        return packing["lattice_cells"] ** 3
+    if kind == "fcc":
+        return ((2 * packing["lattice_cells"] + 1) ** 3 + 1) // 2
+    return packing["n_grains"]
 
 
 def packing_label(config: dict[str, Any]) -> str:
-    """The ``packing`` column of result tables, e.g. ``single_grain``."""
-    return config["packing"]["kind"]
+    """The ``packing`` column of result tables, e.g. ``single_grain``, ``simple_cubic_k4_N64``,
+    ``fcc_m2_N63``, ``random_mono_N1000``, ``random_poly_N1000`` (uniform), ``random_graded_N1000``;
+    ``_f30`` is appended for a test friction angle of 30 degrees."""
+    packing = config["packing"]
+    kind = packing["kind"]
+    if kind == "single_grain":
+        return "single_grain"
+    count = grain_count(packing)
+    if kind == "simple_cubic":
+        label = f"simple_cubic_k{packing['lattice_cells']}_N{count}"
+    elif kind == "fcc":
+        label = f"fcc_m{packing['lattice_cells']}_N{count}"
+    else:
+        name = {"mono": "mono", "uniform": "poly", "graded": "graded"}[packing["size_distribution"]]
+        label = f"random_{name}_N{count}"
+    if packing["friction_deg"] > 0:
+        label += f"_f{packing['friction_deg']:g}"
+    return label
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Fabric statistics (pure NumPy)
+# ---------------------------------------------------------------------------------------------------------
+
+def mechanical_grains(n_grains: int, grain_contacts: np.ndarray, wall_contact_grains: np.ndarray,
+                      minimum_contacts: int = 4) -> np.ndarray:
+    """Boolean mask of non-rattlers: grains keeping >= ``minimum_contacts`` force-carrying contacts
+    once rattlers are removed iteratively. ``grain_contacts`` (m, 2) ids in [0, n_grains);
+    ``wall_contact_grains`` (w,) ids of grains touching a wall (one entry per wall contact).
+
+    A frictionless sphere needs 4 contacts to be stably held in 3-D (d + 1); with friction 2 would do
+    in principle, but the usual convention (e.g. Thornton 2000; Agnolin & Roux 2007) keeps 4 for spheres.
+    """
+    mechanical = np.ones(n_grains, dtype=bool)
+    grain_contacts = np.asarray(grain_contacts, dtype=np.intp).reshape(-1, 2)
+    wall = np.bincount(np.asarray(wall_contact_grains, dtype=np.intp), minlength=n_grains)
+    while True:
+        keep = mechanical[grain_contacts[:, 0]] & mechanical[grain_contacts[:, 1]]
+        count = wall + np.bincount(grain_contacts[keep].ravel(), minlength=n_grains)
+        new = mechanical & (count >= minimum_contacts)
+        if np.array_equal(new, mechanical):
+            return mechanical
+        mechanical = new
+
+
+def fabric_statistics(n_grains: int, grain_contacts: np.ndarray, grain_forces: np.ndarray,
+                      wall_contact_grains: np.ndarray, wall_forces: np.ndarray, solid_volume_m3: float,
+                      box_volume_m3: float) -> dict[str, float]:
+    """Porosity, mechanical coordination number, rattler and wall-contact fractions, force statistics.
+
+    Only contacts carrying a compressive normal force count. Z = (2 N_gg + N_gw) / N_mech over
+    mechanical grains (a wall contact belongs to one grain only). The wall-contact fraction is
+    N_gw / (N_gg + N_gw). Force statistics (mean, coefficient of variation, max/mean) are over
+    grain-grain contacts.
+    """
+    grain_contacts = np.asarray(grain_contacts, dtype=np.intp).reshape(-1, 2)
+    grain_forces = np.asarray(grain_forces, dtype=float)
+    wall_contact_grains = np.asarray(wall_contact_grains, dtype=np.intp)
+    wall_forces = np.asarray(wall_forces, dtype=float)
+    loaded = grain_forces > 0
+    grain_contacts, grain_forces = grain_contacts[loaded], grain_forces[loaded]
+    wall_loaded = wall_forces > 0
+    wall_contact_grains, wall_forces = wall_contact_grains[wall_loaded], wall_forces[wall_loaded]
+    mechanical = mechanical_grains(n_grains, grain_contacts, wall_contact_grains)
+    n_mech = int(mechanical.sum())
+    keep = mechanical[grain_contacts[:, 0]] & mechanical[grain_contacts[:, 1]] if len(grain_contacts) else \
+        np.zeros(0, dtype=bool)
+    wall_keep = mechanical[wall_contact_grains] if len(wall_contact_grains) else np.zeros(0, dtype=bool)
+    n_gg, n_gw = int(keep.sum()), int(wall_keep.sum())
+    forces = grain_forces[keep] if n_gg else wall_forces[wall_keep]
+    mean_force = float(np.mean(forces)) if len(forces) else 0.0
+    return {
+        "n_grains": n_grains,
+        "porosity": 1.0 - solid_volume_m3 / box_volume_m3,
+        "coordination_number": (2.0 * n_gg + n_gw) / n_mech if n_mech else 0.0,
+        "rattler_fraction": 1.0 - n_mech / n_grains,
+        "wall_contact_fraction": n_gw / (n_gg + n_gw) if n_gg + n_gw else 0.0,
+        "n_contacts": n_gg + n_gw,
+        "mean_contact_force_n": mean_force,
+        "contact_force_cov": float(np.std(forces) / mean_force) if mean_force > 0 else 0.0,
+        "max_contact_force_ratio": float(np.max(forces) / mean_force) if mean_force > 0 else 0.0,
+    }
+
+
+def force_histogram(forces_n: np.ndarray, bins: int = 40, upper_ratio: float = 5.0) -> dict[str, list[float]]:
+    """Probability density of f / <f> over [0, upper_ratio] (the contact-force distribution P(f/<f>))."""
+    forces = np.asarray(forces_n, dtype=float)
+    forces = forces[forces > 0]
+    if forces.size == 0:
+        return {"edges": [], "density": [], "count": 0}
+    ratio = forces / forces.mean()
+    density, edges = np.histogram(ratio, bins=bins, range=(0.0, upper_ratio), density=False)
+    width = edges[1] - edges[0]
+    return {"edges": [float(e) for e in edges], "density": [float(d / (forces.size * width)) for d in density],
+            "count": int(forces.size), "beyond_upper": int(np.sum(ratio > upper_ratio))}
+
+
+def sphere_volume(radii_m: np.ndarray) -> float:
+    return float(4.0 / 3.0 * math.pi * np.sum(np.asarray(radii_m, dtype=float) ** 3))

@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from yade import O
+from yade import O, utils
 
 from yade_scripts import recording
 from yade_scripts.scene import Scene
@@ -27,6 +27,7 @@ class Equilibrium:
     steps: int
     stress_residual: float
     law_residual: float
+    unbalanced_force: float = 0.0
 
 
 def set_servo_goal(scene: Scene, target_pa: float) -> None:
@@ -34,13 +35,21 @@ def set_servo_goal(scene: Scene, target_pa: float) -> None:
     scene.servo.goal1 = scene.servo.goal2 = scene.servo.goal3 = -target_pa
 
 
-def equilibrate(scene: Scene, target_pa: float) -> Equilibrium:
-    """Step until every wall carries ``target_pa`` and every contact obeys the law."""
+def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,
+                unbalanced_tolerance: float | None = None) -> Equilibrium:
+    """Step until every wall carries ``target_pa`` and every contact obeys the law.
+
+    Assemblies also need YADE's ``unbalancedForce`` (mean resultant on the grains over the mean contact
+    force) below ``packing.unbalanced_force_tolerance``: the walls can balance while grains still move.
+    """
     numerics = scene.run.config["numerics"]
-    tolerance = numerics["residual_tolerance"]
+    tolerance = numerics["residual_tolerance"] if tolerance is None else tolerance
     interval = numerics["check_interval"]
+    if scene.is_assembly and unbalanced_tolerance is None:
+        unbalanced_tolerance = scene.run.config["packing"]["unbalanced_force_tolerance"]
     set_servo_goal(scene, target_pa)
     steps = 0
+    unbalanced = 0.0
     while steps < numerics["max_steps_per_level"]:
         for _ in range(interval):
             O.step()
@@ -49,10 +58,15 @@ def equilibrate(scene: Scene, target_pa: float) -> Equilibrium:
         state = recording.box_state(scene)
         residual = recording.stress_residual(state, target_pa)
         if residual < tolerance and law_residual < tolerance:
-            return Equilibrium(target_pa, state, steps, residual, law_residual)
+            if scene.is_assembly:
+                unbalanced = float(utils.unbalancedForce())
+                if not unbalanced < unbalanced_tolerance:
+                    continue
+            return Equilibrium(target_pa, state, steps, residual, law_residual, unbalanced)
     raise EquilibriumNotReached(
         f"{scene.run.run_id}: no equilibrium at {target_pa:.6g} Pa after {steps} steps "
-        f"(stress residual {residual:.3g}, law residual {law_residual:.3g}, tolerance {tolerance:g})")
+        f"(stress residual {residual:.3g}, law residual {law_residual:.3g}, unbalanced force {unbalanced:.3g}; "
+        f"tolerance {tolerance:g})")
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,12 @@ stiffnesses come from :mod:`analysis.contact` through :class:`LawAdapter`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from yade import O
-from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, FrictMat, Ig2_Box_Sphere_ScGeom,
-                          Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
+from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, FrictMat, GlobalStiffnessTimeStepper,
+                          Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
                           Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin, NewtonIntegrator,
                           TriaxialStressController)
 from yade import utils
@@ -38,6 +38,14 @@ class Scene:
     servo: TriaxialStressController
     adapter: LawAdapter
     radius_m: float
+    # Assemblies (every kind but single_grain) only:
+    is_assembly: bool = False
+    radii_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    radius_by_body: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    grain_index: dict = field(default_factory=dict)  # body id -> grain index 0..n-1
+    grain_material: int = -1
+    timestepper: object = None
+    preparation: dict = field(default_factory=dict)  # what compaction did (steps, seconds, porosity)
 
     def engine_names(self) -> list[str]:
         return [type(engine).__name__ for engine in O.engines]
@@ -75,6 +83,10 @@ def _wall_boxes(half_size_m: np.ndarray, half_thickness_m: float, material: int)
 
 def build_scene(run: Run) -> Scene:
     """Reset YADE and build the scene of ``run``."""
+    if run.config["packing"]["kind"] != "single_grain":
+        from yade_scripts import packing as assemblies
+
+        return assemblies.build_assembly(run)
     O.reset()
     config = run.config
     law = run.contact_law()
