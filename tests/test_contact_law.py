@@ -30,7 +30,7 @@ def test_registry_and_every_field_documented():
     assert law_parameter_names("hertz", "none") == set()
     assert law_parameter_names("linear", "none") == {"linear_calibration_overlap_m"}
     assert law_parameter_names("tatara", "rough_gt") == {"rms_roughness_m", "asperity_radius_m",
-                                                         "asperity_density_per_m2"}
+                                                         "asperity_density_product"}
     assert law_parameter_names("hertz", "rough_power") == {"rms_roughness_m", "roughness_exponent",
                                                            "transition_alpha"}
 
@@ -78,7 +78,7 @@ def test_bad_combinations_name_the_field(law, field):
 
 @pytest.mark.parametrize("key, value", [("rms_roughness_m", -1e-7), ("roughness_exponent", 1.2),
                                         ("transition_alpha", 0.0), ("linear_calibration_overlap_m", 0.0),
-                                        ("asperity_density_per_m2", float("nan"))])
+                                        ("asperity_density_product", float("nan"))])
 def test_bad_parameter_values_name_the_field(key, value):
     with pytest.raises(CaseError) as error:
         validate_section("law", {key: value}, law_fields())

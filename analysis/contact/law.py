@@ -35,9 +35,10 @@ PARAMETER_FIELDS: dict[str, Field] = {
     "asperity_radius_m": Field(float, rough_gt.DEFAULT_ASPERITY_RADIUS_M, "m",
                                "rough_gt: asperity summit radius beta (default 50 um: sigma_s/beta = 5e-3).",
                                check=positive),
-    "asperity_density_per_m2": Field(float, rough_gt.DEFAULT_ASPERITY_DENSITY_PER_M2, "1/m^2",
-                                     "rough_gt: areal summit density eta (default 3.2e9: eta beta sigma_s = 0.04).",
-                                     check=positive),
+    "asperity_density_product": Field(float, rough_gt.DEFAULT_ASPERITY_DENSITY_PRODUCT, "-",
+                                      "rough_gt: eta beta sigma_s, summit areal density eta times summit radius "
+                                      "times rms roughness (typical 0.03-0.05; default 0.04: eta = 3.2e9 /m^2).",
+                                      check=positive),
     "roughness_exponent": Field(float, rough_power.DEFAULT_EXPONENT, "-",
                                 "rough_power: light-load exponent p of F ~ delta^p (2 gives stiffness ~ F^(1/2)).",
                                 check=in_interval(1.5, 10.0, closed_high=True)),
@@ -51,7 +52,7 @@ PARAMETER_FIELDS: dict[str, Field] = {
 _BASE_PARAMETERS = {"hertz": (), "tatara": (), "linear": ("linear_calibration_overlap_m",)}
 _ROUGHNESS_PARAMETERS = {
     "none": (),
-    "rough_gt": ("rms_roughness_m", "asperity_radius_m", "asperity_density_per_m2"),
+    "rough_gt": ("rms_roughness_m", "asperity_radius_m", "asperity_density_product"),
     "rough_power": ("rms_roughness_m", "roughness_exponent", "transition_alpha"),
 }
 

@@ -35,9 +35,12 @@ Conventions (modelling choices of this package):
   delta_Hertz(F)); for Tatara the added term is minus its extensive term.
 
 Defaults, for a silica-sand-like 1 mm grain: sigma_s = 0.25 um, beta = 50 um (sigma/beta = 5e-3),
-eta = 3.2e9 m^-2 (eta beta sigma = 0.04). Typical engineering surfaces have eta beta sigma ~ 0.03-0.05
-and sigma/beta ~ 1e-3-1e-2 (Greenwood & Williamson 1966, Proc. R. Soc. A 295 300-319; Johnson 1985
-Sec. 13.2). The GJM parameter alpha = sigma R*/a0^2 (Greenwood, Johnson & Matsubara 1984, Wear 100
+eta beta sigma_s = 0.04 (``asperity_density_product``; eta = 3.2e9 m^-2). Typical engineering surfaces
+have eta beta sigma ~ 0.03-0.05 and sigma/beta ~ 1e-3-1e-2 (Greenwood & Williamson 1966, Proc. R. Soc.
+A 295 300-319; Johnson 1985 Sec. 13.2). The density enters through the product so that a roughness
+sweep (0.05-1 um: sigma/beta = 1e-3-2e-2) keeps a plausible surface, and sigma_s -> 0 is the smooth
+limit: with eta and beta held fixed instead, the summit layer would keep a finite compliance
+(~ (p/(eta E* sqrt beta))^(2/3)) as sigma_s -> 0 and never become Hertz. The GJM parameter alpha = sigma R*/a0^2 (Greenwood, Johnson & Matsubara 1984, Wear 100
 47-57), a0 the smooth Hertz radius, measures roughness: alpha < 0.05 and Hertz is good to a few per
 cent. Units: m, Pa, N.
 """
@@ -58,7 +61,7 @@ from analysis.contact.rough_power import combined_roughness, roughness_parameter
 RIGID_PLANE = np.inf
 DEFAULT_RMS_ROUGHNESS_M = 0.25e-6
 DEFAULT_ASPERITY_RADIUS_M = 50.0e-6
-DEFAULT_ASPERITY_DENSITY_PER_M2 = 3.2e9
+DEFAULT_ASPERITY_DENSITY_PRODUCT = 0.04
 HEIGHT_CUTOFF_SIGMAS = 3.0
 SMOOTH_BASES = ("hertz", "tatara")
 
@@ -271,11 +274,22 @@ def table(lam: float) -> _Table:
 def gt_parameter(radius_m: ArrayLike, partner_radius_m: ArrayLike = RIGID_PLANE,
                  rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
                  asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
-                 asperity_density_per_m2: float = DEFAULT_ASPERITY_DENSITY_PER_M2) -> np.ndarray:
-    """lambda = (4/3) eta sigma sqrt(beta R*) (Greenwood & Tripp's mu = (8/3) eta sigma sqrt(2 beta R*) = 2 sqrt2 lambda)."""
+                 asperity_density_product: float = DEFAULT_ASPERITY_DENSITY_PRODUCT) -> np.ndarray:
+    """lambda = (4/3) eta sigma sqrt(beta R*) = (4/3) (eta beta sigma_s) sqrt(R*/beta) sigma/sigma_s.
+
+    The summit density is eta = (eta beta sigma_s)/(beta sigma_s) [1/m^2], so at fixed product and beta
+    lambda does not depend on sigma_s (Greenwood & Tripp's mu = (8/3) eta sigma sqrt(2 beta R*) = 2 sqrt2 lambda).
+    """
     sigma = combined_roughness(rms_roughness_m, partner_radius_m)
-    return (4.0 / 3.0) * asperity_density_per_m2 * sigma * np.sqrt(
-        asperity_radius_m * hertz.effective_radius(radius_m, partner_radius_m))
+    density = asperity_density(rms_roughness_m, asperity_radius_m, asperity_density_product)
+    return (4.0 / 3.0) * density * sigma * np.sqrt(asperity_radius_m * hertz.effective_radius(radius_m, partner_radius_m))
+
+
+def asperity_density(rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
+                     asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
+                     asperity_density_product: float = DEFAULT_ASPERITY_DENSITY_PRODUCT) -> float:
+    """eta = (eta beta sigma_s) / (beta sigma_s) [1/m^2] (3.2e9 /m^2 = 3200 /mm^2 for the defaults)."""
+    return asperity_density_product / (asperity_radius_m * rms_roughness_m)
 
 
 def _groups(lam: np.ndarray):
@@ -285,7 +299,7 @@ def _groups(lam: np.ndarray):
 
 
 def _prepare(radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
-             asperity_density_per_m2, *values):
+             asperity_density_product, *values):
     arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in
                                    (radius_m, young_pa, poisson, partner_radius_m, *values)))
     radius, young, nu, partner = arrays[:4]
@@ -293,7 +307,7 @@ def _prepare(radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asp
     r_eff = hertz.effective_radius(radius, partner)
     e_eff = hertz.effective_modulus(young, nu, partner)
     scale = e_eff * np.sqrt(r_eff) * sigma ** 1.5           # N per unit Fhat
-    lam = gt_parameter(radius, partner, rms_roughness_m, asperity_radius_m, asperity_density_per_m2)
+    lam = gt_parameter(radius, partner, rms_roughness_m, asperity_radius_m, asperity_density_product)
     return radius, young, nu, partner, sigma, scale, lam, arrays[4:]
 
 
@@ -333,12 +347,12 @@ def normal_force(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike,
                  partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
                  rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
                  asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
-                 asperity_density_per_m2: float = DEFAULT_ASPERITY_DENSITY_PER_M2) -> np.ndarray:
+                 asperity_density_product: float = DEFAULT_ASPERITY_DENSITY_PRODUCT) -> np.ndarray:
     """F(delta) [N], delta measured from first touch of the highest summits; 0 for delta <= 0."""
     _check(base, rms_roughness_m)
     radius, young, nu, partner, sigma, scale, lam, (overlap,) = _prepare(
         radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
-        asperity_density_per_m2, overlap_m)
+        asperity_density_product, overlap_m)
     overlap = np.clip(overlap, 0.0, None)
     force, slope = _gt_force(overlap, sigma, scale, lam)
     if base == "tatara":
@@ -350,12 +364,12 @@ def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayL
                      partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
                      rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
                      asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
-                     asperity_density_per_m2: float = DEFAULT_ASPERITY_DENSITY_PER_M2) -> np.ndarray:
+                     asperity_density_product: float = DEFAULT_ASPERITY_DENSITY_PRODUCT) -> np.ndarray:
     """Tangent dF/d(delta) [N/m] (derivative of the C^1 interpolant; series compliances for Tatara)."""
     _check(base, rms_roughness_m)
     radius, young, nu, partner, sigma, scale, lam, (overlap,) = _prepare(
         radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
-        asperity_density_per_m2, overlap_m)
+        asperity_density_product, overlap_m)
     overlap = np.clip(overlap, 0.0, None)
     force, slope = _gt_force(overlap, sigma, scale, lam)
     if base == "tatara":
@@ -367,12 +381,12 @@ def overlap_from_force(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayL
                        partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
                        rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
                        asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
-                       asperity_density_per_m2: float = DEFAULT_ASPERITY_DENSITY_PER_M2) -> np.ndarray:
+                       asperity_density_product: float = DEFAULT_ASPERITY_DENSITY_PRODUCT) -> np.ndarray:
     """delta(F) [m] = delta_GT(F) (+ delta_Tatara(F) - delta_Hertz(F) for the Tatara base)."""
     _check(base, rms_roughness_m)
     radius, young, nu, partner, sigma, scale, lam, (force,) = _prepare(
         radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
-        asperity_density_per_m2, force_n)
+        asperity_density_product, force_n)
     force = np.clip(force, 0.0, None)
     overlap = _gt_overlap(force, sigma, scale, lam)
     if base == "tatara":
