@@ -4,9 +4,13 @@ K0 = (sigma+ - sigma-) / ln(V- / V+) subtracts nearly equal numbers when the pro
 small. With machine epsilon eps of the build, each stress and volume carries a relative rounding
 error of a few eps, and each contact force a law residual r (|F_yade/F_law - 1|), so
 
-    |dK/K| <~ eps (|sigma+| + |sigma-|)/|sigma+ - sigma-| + 12 eps/|ln(V-/V+)| + r/Delta_eff
+    |dK/K| <~ (e_s + r) (|sigma+| + |sigma-|)/|sigma+ - sigma-| + 12 eps/|ln(V-/V+)|
 
-(the volume ratio of two products of three sides: ~6 eps each; Delta_eff = |sigma+ - sigma-|/(|sigma+| + |sigma-|)).
+with e_s the relative rounding of a measured stress. In DEM the overlap un is a difference of
+coordinates of size X (the wall positions), so F = kno un^(3/2) carries e_s ~ eps (1 + 1.5 X/un)
+(:func:`force_rounding`); the volume ratio of two products of three sides carries ~12 eps. The law
+residual r is measured in double, so residuals at double's rounding level (a few 1e-16) carry no
+information and are discounted.
 When that bound passes ``numerics``' tolerance the run warns and names a higher-precision build.
 """
 from __future__ import annotations
@@ -20,15 +24,26 @@ def machine_epsilon(precision_bits: int) -> float:
     return 2.0 ** (1 - precision_bits)
 
 
+DOUBLE_ROUNDING = 4 * 2.0 ** -52
+
+
+def force_rounding(epsilon: float, position_scale_m: float, overlap_m: float) -> float:
+    """Relative rounding of a Hertz-type force whose overlap is a difference of coordinates ~position_scale."""
+    if overlap_m <= 0:
+        return float("inf")
+    return epsilon * (1.0 + 1.5 * position_scale_m / overlap_m)
+
+
 def modulus_relative_uncertainty(stress_low_pa: float, stress_high_pa: float, volumetric_strain: float,
-                                 epsilon: float, law_residual: float = 0.0) -> float:
+                                 epsilon: float, law_residual: float = 0.0,
+                                 stress_rounding: float | None = None) -> float:
     """Upper estimate of |dK0/K0| from rounding and the law residual (see module docstring)."""
     stress_sum = abs(stress_low_pa) + abs(stress_high_pa)
     stress_step = abs(stress_high_pa - stress_low_pa)
     if stress_step == 0.0 or volumetric_strain == 0.0:
         return float("inf")
-    return (epsilon * stress_sum / stress_step + 12.0 * epsilon / abs(volumetric_strain)
-            + law_residual * stress_sum / stress_step)
+    stress_error = (epsilon if stress_rounding is None else stress_rounding) + max(law_residual - DOUBLE_ROUNDING, 0.0)
+    return stress_error * stress_sum / stress_step + 12.0 * epsilon / abs(volumetric_strain)
 
 
 def strain_warning(wall_approach_m: float, radius_m: float, law_label: str) -> str | None:

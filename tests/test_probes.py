@@ -3,7 +3,8 @@ import numpy as np
 
 from analysis import single_grain
 from analysis.contact.law import make_law
-from analysis.probes import machine_epsilon, modulus_relative_uncertainty, strain_warning
+from analysis.probes import (DOUBLE_ROUNDING, force_rounding, machine_epsilon, modulus_relative_uncertainty,
+                             strain_warning)
 
 
 def test_machine_epsilon_of_double():
@@ -33,7 +34,14 @@ def test_bound_covers_the_actual_cancellation_error_in_double():
 
 def test_law_residual_enters_as_residual_over_delta():
     base = modulus_relative_uncertainty(0.999, 1.001, 1e-3, 0.0, law_residual=1e-9)
-    assert abs(base - 1e-9 / 1e-3) < 1e-12
+    assert abs(base - (1e-9 - DOUBLE_ROUNDING) / 1e-3) < 1e-12
+    # a residual at double's own rounding level says nothing about the law
+    assert modulus_relative_uncertainty(0.999, 1.001, 1e-3, 0.0, law_residual=2e-16) == 0.0
+
+
+def test_force_rounding_grows_as_overlap_shrinks():
+    assert force_rounding(1e-16, 2e-3, 2e-5) == 1e-16 * (1 + 150)
+    assert force_rounding(1e-16, 2e-3, 0.0) == float("inf")
 
 
 def test_strain_warning():

@@ -21,6 +21,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1]))
 
 import yade.config  # noqa: E402
+import yade.math  # noqa: E402
 from yade import O  # noqa: E402
 
 from analysis import probes, records  # noqa: E402
@@ -46,19 +47,22 @@ def level_row(run: Run, scene, range_index: int, level_index: int, target: float
     from yade_scripts.recording import wall_approach_m
 
     centre = result.centre
+    epsilon = float(yade.math.epsilon())  # machine epsilon of this build (highPrecisionBits is storage size)
+    approach = wall_approach_m(scene, centre.state)
+    position_scale = scene.radius_m + 2.0 * scene.wall_half_thickness_m  # |wall centre coordinate|
     return {
         "run_id": run.run_id, "packing": run.packing_label, "law": scene.law.label,
         "poisson_ratio": run.config["material"]["poisson_ratio"],
         "range_index": range_index, "level_index": level_index, "sigma_target_pa": target,
         "effective_stress_pa": float(centre.state.effective_stress_pa),
-        "wall_approach_m": wall_approach_m(scene, centre.state),
+        "wall_approach_m": approach,
         "wall_force_n": centre.state.mean_wall_force_n,
         "box_volume_m3": float(centre.state.volume_m3),
         "bulk_modulus_pa": result.bulk_modulus_pa,
         "bulk_modulus_rel_uncertainty": probes.modulus_relative_uncertainty(
             float(result.low.state.effective_stress_pa), float(result.high.state.effective_stress_pa),
-            result.probe_volumetric_strain, probes.machine_epsilon(yade.config.highPrecisionBits),
-            max(result.low.law_residual, result.high.law_residual)),
+            result.probe_volumetric_strain, epsilon, max(result.low.law_residual, result.high.law_residual),
+            probes.force_rounding(epsilon, position_scale, approach)),
         "probe_low_stress_pa": float(result.low.state.effective_stress_pa),
         "probe_high_stress_pa": float(result.high.state.effective_stress_pa),
         "probe_volumetric_strain": result.probe_volumetric_strain,
