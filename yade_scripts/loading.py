@@ -35,6 +35,19 @@ def set_servo_goal(scene: Scene, target_pa: float) -> None:
     scene.servo.goal1 = scene.servo.goal2 = scene.servo.goal3 = -target_pa
 
 
+def servo_speed_limit(scene: Scene, target_pa: float) -> float:
+    """Wall speed cap for one level [m/s]: the case's cap, but at most a tenth of the level's overlap per step.
+
+    Out of contact, TriaxialStressController moves each wall by max_vel*dt per step. A step larger than the
+    overlap the level needs makes the walls bounce in and out of contact for ever (seen at 1 kPa with the time
+    step set for 500 MPa), so the cap follows the level.
+    """
+    cap = scene.run.config["numerics"]["servo_max_velocity_m_s"]
+    force = target_pa * (2.0 * scene.radius_m) ** 2
+    overlap = float(scene.law.overlap_from_force(force, scene.radius_m))
+    return min(cap, 0.1 * overlap / float(O.dt))
+
+
 def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,
                 unbalanced_tolerance: float | None = None) -> Equilibrium:
     """Step until every wall carries ``target_pa`` and every contact obeys the law.
@@ -48,6 +61,8 @@ def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,
     if scene.is_assembly and unbalanced_tolerance is None:
         unbalanced_tolerance = scene.run.config["packing"]["unbalanced_force_tolerance"]
     set_servo_goal(scene, target_pa)
+    if not scene.is_assembly:
+        scene.servo.max_vel = servo_speed_limit(scene, target_pa)
     steps = 0
     unbalanced = 0.0
     while steps < numerics["max_steps_per_level"]:
