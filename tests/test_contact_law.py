@@ -109,3 +109,10 @@ def test_single_grain_with_tatara_and_lateral_extension():
     # exact tangent modulus against the probe secant
     assert_allclose(single_grain.probe_bulk_modulus(law, 1e6, R, 1e-4),
                     single_grain.tangent_bulk_modulus(law, 1e6, R), rtol=1e-6)
+
+
+def test_gt_parameter_out_of_tested_range_names_the_field():
+    with pytest.raises(CaseError) as error:
+        validate_law(_config(roughness="rough_gt", asperity_density_product=1e-6))
+    assert error.value.field == "law.asperity_density_product"
+    validate_law(_config(roughness="rough_gt", rms_roughness_m=1e-6))      # the sweep's end is fine

@@ -205,3 +205,22 @@ def test_gt_against_power_law_measured_difference():
     d_gt, d_pw = rough_gt.overlap_from_force(light, R, E, NU), rough_power.overlap_from_force(light, R, E, NU)
     ratio = rough_power.normal_stiffness(d_pw, R, E, NU) / rough_gt.normal_stiffness(d_gt, R, E, NU)
     assert 0.6 < ratio[0] < 0.9
+
+
+def test_gt_lambda_interpolation_and_polydisperse_consistency():
+    # any lambda is interpolated across node tables: within 1e-6 of its own exact table
+    lam = float(rough_gt.gt_parameter(R))
+    s = np.logspace(-3, 5, 60)
+    value, slope = rough_gt.log_force(s, np.full(s.shape, lam))
+    exact, exact_slope = rough_gt.table(lam).force(s)
+    assert_allclose(np.exp(value), exact, rtol=2e-6)
+    assert_allclose(slope, exact_slope * s / exact, rtol=1e-4, atol=1e-5)
+    # a contact's force does not depend on the other contacts of the call
+    rng = np.random.default_rng(3)
+    radii = rng.uniform(0.5e-3, 1.5e-3, 500)
+    partners = np.where(rng.uniform(size=500) < 0.2, np.inf, rng.uniform(0.5e-3, 1.5e-3, 500))
+    overlaps = np.exp(rng.uniform(np.log(1e-9), np.log(1e-5), 500))
+    together = rough_gt.normal_force(overlaps, radii, E, NU, partners)
+    alone = [float(rough_gt.normal_force(o, r, E, NU, p)) for o, r, p in zip(overlaps[:20], radii[:20], partners[:20])]
+    assert_allclose(together[:20], alone, rtol=1e-14)
+    assert_allclose(rough_gt.overlap_from_force(together, radii, E, NU, partners), overlaps, rtol=1e-10)

@@ -180,3 +180,11 @@ def validate_law(config: dict[str, Any]) -> None:
         if not sigma < beta:
             raise CaseError("law.asperity_radius_m", f"must exceed law.rms_roughness_m ({sigma:g} m): "
                                                      f"Greenwood-Williamson asperities are blunt, got {beta:g} m")
+        if radius is not None:
+            product = law.get("asperity_density_product", PARAMETER_FIELDS["asperity_density_product"].default)
+            low, high = rough_gt.LAMBDA_RANGE
+            lams = [float(rough_gt.gt_parameter(radius, partner, sigma, beta, product)) for partner in (np.inf, radius)]
+            if not all(low <= lam <= high for lam in lams):
+                raise CaseError("law.asperity_density_product",
+                                f"gives the Greenwood-Tripp parameter lambda = (4/3) eta sigma sqrt(beta R*) = "
+                                f"{min(lams):.3g}..{max(lams):.3g}, outside the tested range [{low:g}, {high:g}]")

@@ -20,7 +20,9 @@ parameter, lambda = (4/3) eta sigma sqrt(beta R*) (= 3 mu / (4 sqrt 2) with Gree
 and F = E* sqrt(R*) sigma^(3/2) Fhat(delta/sigma; lambda), Hertz being Fhat = (4/3) (delta/sigma)^(3/2).
 Fhat is tabulated once per lambda (``functools.lru_cache``, ~1 s, 193 nodes) on delta/sigma in [1e-3, 1e5]
 and interpolated monotonically (PCHIP of log F against log delta), so F, dF/d delta and the inverse
-are vectorised and C^1. Below the table: the rigid light-load limit (closed form, see
+are vectorised and C^1. Tables are built at lambda nodes 10^(k/8) and any lambda is interpolated
+(cubic Lagrange in log lambda, error < 1e-6; :func:`log_force`), so one grain costs 4 tables
+(~4 s, once per process) and a polydisperse packing only a few more. Below the table: the rigid light-load limit (closed form, see
 :func:`light_load_force`); above it: Hertz with the offset reached at the table end (the true offset
 still grows like F^(2/9); at delta/sigma = 1e5 this is far beyond any strain of interest).
 
@@ -235,6 +237,15 @@ class _Table:
             slope[high] = 2.0 * np.sqrt(excess)
         return force, slope
 
+    def log_overlap_guess(self, log_force: np.ndarray) -> np.ndarray:
+        """Cheap log(delta/sigma) from log Fhat: backward interpolant, Hertz / 7/2-power tails."""
+        y0, y1 = self.y[0], self.y[-1]
+        inside = np.clip(log_force, y0, y1)
+        guess = self.backward(inside)
+        guess = np.where(log_force < y0, self.x[0] + (log_force - y0) / 3.5, guess)
+        heavy = self.heavy_offset + (0.75 * np.exp(np.maximum(log_force, y1))) ** (2.0 / 3.0)
+        return np.where(log_force > y1, np.log(heavy), guess)
+
     def overlap(self, force: np.ndarray) -> np.ndarray:
         force = np.asarray(force, dtype=float)
         out = np.zeros(force.shape)
@@ -270,6 +281,82 @@ def table(lam: float) -> _Table:
     return _Table(lam)
 
 
+# ----------------------------------------------------------------------------- interpolation in lambda
+LAMBDA_NODES_PER_DECADE = 8
+LAMBDA_RANGE = (1e-3, 1e3)
+
+
+def lambda_node(index: int) -> float:
+    """lambda of node ``index``: 10^(index/8)."""
+    return 10.0 ** (index / LAMBDA_NODES_PER_DECADE)
+
+
+def _stencil(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """First node index k and cubic Lagrange weights (m, 4) on nodes k-1..k+2 in log lambda."""
+    u = np.log10(lam) * LAMBDA_NODES_PER_DECADE
+    k = np.floor(u)
+    t = u - k
+    weights = np.stack([-t * (t - 1) * (t - 2) / 6, (t + 1) * (t - 1) * (t - 2) / 2,
+                        -(t + 1) * t * (t - 2) / 2, (t + 1) * t * (t - 1) / 6], axis=-1)
+    return k.astype(np.int64) - 1, weights
+
+
+@functools.lru_cache(maxsize=16)
+def _stacked(first_node: int, last_node: int) -> np.ndarray:
+    """PCHIP coefficients (nodes, n-1, 4) of node tables first..last (all share the same knots)."""
+    return np.ascontiguousarray(np.stack([table(lambda_node(node)).forward.c.T
+                                          for node in range(first_node, last_node + 1)]))
+
+
+def log_force(s: ArrayLike, lam: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """log Fhat(s; lambda) and d log Fhat / d log s for any lambda (arrays, s > 0).
+
+    Every lambda goes through the same interpolation: cubic Lagrange in log lambda across the
+    tables of the four nearest nodes (8 per decade; error < 1e-6 against an exact table, far below
+    the 1e-5 ring discretisation). So a contact's force never depends on which other contacts
+    share the call, and a polydisperse packing costs one table per node touched, not per radius.
+    Inside the table all node tables share their knots: one interval search, then the four cubics
+    are evaluated from gathered coefficients (no Python loop over contacts or nodes).
+    """
+    s, lam = np.broadcast_arrays(np.asarray(s, dtype=float), np.asarray(lam, dtype=float))
+    s, lam = s.ravel(), lam.ravel()
+    shape = np.broadcast_shapes(np.shape(s))
+    first, weights = _stencil(lam)
+    value = np.zeros(s.shape)
+    slope = np.zeros(s.shape)
+    if s.size == 0:
+        return value.reshape(shape), slope.reshape(shape)
+    low_node = int(first.min())
+    knots = table(lambda_node(low_node)).x
+    inside = (s >= _TABLE_MIN) & (s <= _TABLE_MAX)
+    if np.any(inside):
+        x = np.log(s[inside])
+        interval = np.clip(np.searchsorted(knots, x, side="right") - 1, 0, knots.size - 2)
+        dx = x - knots[interval]
+        coefficients = _stacked(low_node, int(first.max()) + 3)   # contiguous node range
+        rows = first[inside] - low_node
+        for offset in range(4):
+            c = coefficients[rows + offset, interval]                  # (m, 4): c0 dx^3 + c1 dx^2 + c2 dx + c3
+            w = weights[inside, offset]
+            value[inside] += w * (((c[:, 0] * dx + c[:, 1]) * dx + c[:, 2]) * dx + c[:, 3])
+            slope[inside] += w * ((3.0 * c[:, 0] * dx + 2.0 * c[:, 1]) * dx + c[:, 2])
+    outside = ~inside
+    if np.any(outside):                                               # the closed-form tails
+        for offset in range(4):
+            index = first[outside] + offset
+            v = np.zeros(index.shape)
+            d = np.zeros(index.shape)
+            for node in np.unique(index):
+                members = index == node
+                f, df = table(lambda_node(int(node))).force(s[outside][members])
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    v[members] = np.log(f)
+                    d[members] = df * s[outside][members] / f
+            value[outside] += weights[outside, offset] * v
+            slope[outside] += weights[outside, offset] * d
+    return value.reshape(shape), slope.reshape(shape)
+
+
 # ----------------------------------------------------------------------------- dimensional kernels
 def gt_parameter(radius_m: ArrayLike, partner_radius_m: ArrayLike = RIGID_PLANE,
                  rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
@@ -292,12 +379,6 @@ def asperity_density(rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
     return asperity_density_product / (asperity_radius_m * rms_roughness_m)
 
 
-def _groups(lam: np.ndarray):
-    keys = np.round(lam, 12 - int(np.floor(np.log10(np.max(lam))))) if lam.size else lam
-    unique, inverse = np.unique(keys, return_inverse=True)
-    return unique, inverse.reshape(lam.shape)
-
-
 def _prepare(radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
              asperity_density_product, *values):
     arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in
@@ -312,27 +393,42 @@ def _prepare(radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asp
 
 
 def _gt_force(overlap, sigma, scale, lam):
+    """F [N] and dF/d delta [N/m] of the bare GT law."""
     force = np.zeros(overlap.shape)
     slope = np.zeros(overlap.shape)
-    if overlap.size == 0:
-        return force, slope
-    unique, inverse = _groups(lam)
-    for index, key in enumerate(unique):
-        members = inverse == index
-        f_hat, k_hat = table(float(key)).force(overlap[members] / sigma[members])
-        force[members] = scale[members] * f_hat
-        slope[members] = scale[members] * k_hat / sigma[members]
+    touching = overlap > 0
+    if np.any(touching):
+        s = overlap[touching] / sigma[touching]
+        value, log_slope = log_force(s, lam[touching])
+        f_hat = np.exp(value)                      # exp(-inf) = 0 far below the first touch
+        force[touching] = scale[touching] * f_hat
+        slope[touching] = np.where(f_hat > 0, scale[touching] * f_hat * log_slope / overlap[touching], 0.0)
     return force, slope
 
 
 def _gt_overlap(force, sigma, scale, lam):
+    """delta [m] of the bare GT law: Newton in log delta on :func:`log_force`, nearest-node guess."""
     overlap = np.zeros(force.shape)
-    if force.size == 0:
+    loaded = force > 0
+    if not np.any(loaded):
         return overlap
-    unique, inverse = _groups(lam)
-    for index, key in enumerate(unique):
-        members = inverse == index
-        overlap[members] = sigma[members] * table(float(key)).overlap(force[members] / scale[members])
+    target = np.log(force[loaded] / scale[loaded])
+    lam_loaded = lam[loaded]
+    nearest = np.rint(np.log10(lam_loaded) * LAMBDA_NODES_PER_DECADE).astype(np.int64)
+    x = np.zeros(target.shape)
+    for node in np.unique(nearest):
+        members = nearest == node
+        x[members] = table(lambda_node(int(node))).log_overlap_guess(target[members])
+    active = np.ones(target.shape, bool)
+    for _ in range(20):
+        value, log_slope = log_force(np.exp(x[active]), lam_loaded[active])
+        step = (value - target[active]) / log_slope
+        x[active] -= np.clip(step, -2.0, 2.0)
+        still = np.abs(step) > 1e-14
+        active[np.flatnonzero(active)[~still]] = False
+        if not active.any():
+            break
+    overlap[loaded] = sigma[loaded] * np.exp(x)
     return overlap
 
 
