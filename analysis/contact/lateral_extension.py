@@ -1,7 +1,8 @@
 """Tatara's lateral extension (Poisson effect) of a grain, and the overlap offsets it causes.
 
 Radial expansion of the equator of an elastic sphere squeezed by a diametral pair of forces F
-(Tatara 1991; Constandinou & Hanley 2022, Géotechnique Letters 12(1) 80-84, Eq. 6.1 there):
+(Tatara 1991, J. Eng. Mater. Technol. 113(3) 285-291; numbered Eq. 6.1 in Constandinou's 2023 thesis,
+chapter 6 = Constandinou & Hanley 2022, Géotechnique Letters 12(1) 80-84):
 
     U(R) = F (1 + nu) / (pi E R) * [ 1/(2 sqrt 2) - (1 - 2 nu)(1 - 1/sqrt 2) ]      [m]
 

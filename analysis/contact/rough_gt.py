@@ -1,7 +1,7 @@
 """Greenwood & Tripp (1967) rough sphere: Greenwood-Williamson asperities on an elastic half-space.
 
-Model (Greenwood & Tripp 1967, J. Appl. Mech. 34 153-159; Johnson, *Contact Mechanics*, 1985,
-Sec. 13.5, Eqs. 13.19-13.23). A smooth sphere (radius R*, combined modulus E*) presses on a
+Model (Greenwood & Tripp 1967, "The elastic contact of rough spheres", J. Appl. Mech. 34(1) 153-159;
+Johnson, *Contact Mechanics*, 1985, Sec. 13.5). A smooth sphere (radius R*, combined modulus E*) presses on a
 nominally flat rough surface whose asperity summits have Gaussian heights (rms sigma), tip radius
 beta and areal density eta. With z the summit height above the mean plane and d(r) the gap between
 the mean plane and the deformed sphere,
@@ -13,7 +13,7 @@ the mean plane and the deformed sphere,
 
 Numerics: rings of uniform width on 0 <= r <= sqrt(2 R* delta) (no asperity can touch beyond),
 piecewise-constant pressure; the influence matrix is built from the closed-form deflection of a
-uniformly loaded disc (Johnson 1985, Eqs. 3.39-3.40), so the logarithmic kernel singularity is
+uniformly loaded disc (Johnson 1985, Ch. 3: uniform pressure on a circular region), so the logarithmic kernel singularity is
 integrated exactly; the gap equation is solved by Newton's method (dense Jacobian) with
 continuation in delta. In units sigma (vertical) and sqrt(R* sigma) (horizontal) the problem has one
 parameter, lambda = (4/3) eta sigma sqrt(beta R*) (= 3 mu / (4 sqrt 2) with Greenwood & Tripp's mu),
@@ -22,7 +22,8 @@ Fhat is tabulated once per lambda (``functools.lru_cache``, ~1 s, 193 nodes) on 
 and interpolated monotonically (PCHIP of log F against log delta), so F, dF/d delta and the inverse
 are vectorised and C^1. Tables are built at lambda nodes 10^(k/8) and any lambda is interpolated
 (cubic Lagrange in log lambda, error < 1e-6; :func:`log_force`), so one grain costs 4 tables
-(~4 s, once per process) and a polydisperse packing only a few more. Below the table: the rigid light-load limit (closed form, see
+(~4 s, once per process) and a polydisperse packing only a few more.
+Below the table: the rigid light-load limit (closed form, see
 :func:`light_load_force`); above it: Hertz with the offset reached at the table end (the true offset
 still grows like F^(2/9); at delta/sigma = 1e5 this is far beyond any strain of interest).
 
@@ -42,9 +43,11 @@ have eta beta sigma ~ 0.03-0.05 and sigma/beta ~ 1e-3-1e-2 (Greenwood & Williams
 A 295 300-319; Johnson 1985 Sec. 13.2). The density enters through the product so that a roughness
 sweep (0.05-1 um: sigma/beta = 1e-3-2e-2) keeps a plausible surface, and sigma_s -> 0 is the smooth
 limit: with eta and beta held fixed instead, the summit layer would keep a finite compliance
-(~ (p/(eta E* sqrt beta))^(2/3)) as sigma_s -> 0 and never become Hertz. The GJM parameter alpha = sigma R*/a0^2 (Greenwood, Johnson & Matsubara 1984, Wear 100
-47-57), a0 the smooth Hertz radius, measures roughness: alpha < 0.05 and Hertz is good to a few per
-cent. Units: m, Pa, N.
+(~ (p/(eta E* sqrt beta))^(2/3)) as sigma_s -> 0 and never become Hertz.
+
+The GJM parameter alpha = sigma R*/a0^2 (Greenwood, Johnson & Matsubara 1984, "A surface roughness
+parameter in Hertz contact", Wear 100 47-57), a0 the smooth Hertz radius, measures roughness:
+alpha < 0.05 and Hertz is good to a few per cent (:func:`roughness_parameter`). Units: m, Pa, N.
 """
 from __future__ import annotations
 
@@ -95,7 +98,11 @@ def height_integral(order: float, h: ArrayLike) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- elastic influence
 def _disc_deflection(r: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Surface deflection at r of unit pressure on a disc of radius c, for E* = 1 (Johnson 1985, 3.39-3.40)."""
+    """Surface deflection at r of unit pressure on a disc of radius c, for E* = 1 (Johnson 1985, Ch. 3).
+
+    r <= c: (4c/pi) E(r/c);  r > c: (4r/pi) [E(c/r) - (1 - c^2/r^2) K(c/r)]  (E, K complete elliptic
+    integrals of modulus k; scipy takes m = k^2). Centre value 2c: the classical 2 p c (1-nu^2)/E.
+    """
     r, c = np.broadcast_arrays(r, c)
     out = np.zeros(r.shape)
     inside = (r <= c) & (c > 0)

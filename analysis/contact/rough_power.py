@@ -12,7 +12,7 @@ this package's own simplification (not their exact equations):
 
 F_base is the smooth base law (Hertz or Tatara) of the contact. The transition is where the base
 branch reaches the GJM roughness parameter alpha_T (``transition_alpha``, default 0.05, the value
-below which Hertz is good to a few per cent, Greenwood, Johnson & Matsubara 1984, Wear 100 47-57;
+below which Hertz is good to a few per cent; Greenwood, Johnson & Matsubara 1984, Wear 100 47-57;
 Johnson 1985 Sec. 13.5):
 
     alpha = sigma R* / a0^2,  a0^3 = 3 F R*/(4 E*)   =>   a0 = sqrt(sigma R*/alpha_T),  F_T = 4 E* a0^3/(3 R*)
@@ -52,7 +52,11 @@ def combined_roughness(rms_roughness_m: float, partner_radius_m: ArrayLike = RIG
 def roughness_parameter(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
                         partner_radius_m: ArrayLike = RIGID_PLANE,
                         rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M) -> np.ndarray:
-    """GJM alpha = sigma R*/a0^2 with a0 the smooth Hertz contact radius at F (Johnson 1985, Eq. 13.24)."""
+    """GJM alpha = sigma R*/a0^2 [-], a0 = (3 F R*/(4 E*))^(1/3) the smooth Hertz contact radius at F.
+
+    Greenwood, Johnson & Matsubara (1984), Wear 100 47-57; Johnson (1985) Sec. 13.5. alpha < 0.05:
+    roughness changes the Hertz solution by a few per cent at most.
+    """
     r_eff = hertz.effective_radius(radius_m, partner_radius_m)
     a0 = np.cbrt(3.0 * np.asarray(force_n, dtype=float) * r_eff
                  / (4.0 * hertz.effective_modulus(young_pa, poisson, partner_radius_m)))

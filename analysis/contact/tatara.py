@@ -1,7 +1,9 @@
 """Tatara (1991): elastic sphere between rigid plates, Hertz plus the "extensive" (finite-size) term.
 
-Per contact against a rigid plane (Tatara 1991, JSME Int. J. Ser. I 34(3) 321-328; as written by
-Constandinou & Hanley 2022, Géotechnique Letters 12(1) 80-84, Eqs. 4-5):
+Per contact against a rigid plane (Tatara 1991, "On compression of rubber elastic sphere over a large
+range of displacements - Part 1", J. Eng. Mater. Technol. 113(3) 285-291, doi:10.1115/1.2903407, its
+linear-elastic "Hertz theory with an extensive term"; in the form used by Constandinou & Hanley 2022,
+Géotechnique Letters 12(1) 80-84):
 
     delta = (F/E) [ 3(1 - nu^2)/(4a) - c/pi ]
     a^3   = 3 (1 - nu^2) R F / (4E)                     (the Hertz contact radius)
