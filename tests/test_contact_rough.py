@@ -224,3 +224,14 @@ def test_gt_lambda_interpolation_and_polydisperse_consistency():
     alone = [float(rough_gt.normal_force(o, r, E, NU, p)) for o, r, p in zip(overlaps[:20], radii[:20], partners[:20])]
     assert_allclose(together[:20], alone, rtol=1e-14)
     assert_allclose(rough_gt.overlap_from_force(together, radii, E, NU, partners), overlaps, rtol=1e-10)
+
+
+def test_gt_influence_matrix_reproduces_hertz_deflection():
+    # Hertz pressure p0 sqrt(1 - r^2/a^2) on the unit disc (a = 1, E* = 1) deflects the surface by
+    # pi p0 (2 - r^2)/4 inside the contact (Johnson 1985, Sec. 3.4/4.2): the kernel the GT solve uses.
+    edges, mids, matrix = rough_gt._unit_influence(160)          # the solver's ring count
+    # exact ring averages of the Hertz pressure (p0 = 1)
+    pressure = ((1 - edges[:-1] ** 2) ** 1.5 - (1 - edges[1:] ** 2) ** 1.5) / (1.5 * (edges[1:] ** 2 - edges[:-1] ** 2))
+    assert_allclose(matrix @ pressure, np.pi * (2 - mids ** 2) / 4, rtol=5e-5)   # measured 2.8e-5, O(N^-2)
+    # uniform unit pressure on the whole disc: centre deflection 2 (= 2 p c (1 - nu^2)/E)
+    assert_allclose(rough_gt._disc_deflection(np.array([0.0]), np.array([1.0])), 2.0, rtol=1e-14)
