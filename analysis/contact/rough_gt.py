@@ -326,8 +326,8 @@ def log_force(s: ArrayLike, lam: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     are evaluated from gathered coefficients (no Python loop over contacts or nodes).
     """
     s, lam = np.broadcast_arrays(np.asarray(s, dtype=float), np.asarray(lam, dtype=float))
+    shape = s.shape
     s, lam = s.ravel(), lam.ravel()
-    shape = np.broadcast_shapes(np.shape(s))
     first, weights = _stencil(lam)
     value = np.zeros(s.shape)
     slope = np.zeros(s.shape)
@@ -501,23 +501,25 @@ def _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sig
     """Solve delta_GT(F) - T(F) = delta for F, T being Tatara's extensive term.
 
     Unknown x = delta_GT (the overlap the rough Hertzian contact alone would need): x - T(F_GT(x)) = delta,
-    Newton with derivative 1 - T'(F) k_GT(x) (> 0: T' ~ 0.1/(E R) is far below 1/k_GT), from x = delta
-    (a lower bound, T >= 0). Returns F and the series tangent 1/(1/k_GT - T').
+    Newton with derivative 1 - T'(F) k_GT(x) (> 0: T' ~ 0.25/(E R) is far below 1/k_GT ~ 1/(2 E* a)),
+    from x = delta (a lower bound, T >= 0); only unconverged contacts are iterated.
+    Returns F and the series tangent 1/(1/k_GT - T').
     """
-    x = overlap.copy()
-    f, k = force, slope
-    active = overlap > 0
+    f = np.array(force, dtype=float, copy=True)
+    k = np.array(slope, dtype=float, copy=True)
+    x = np.array(overlap, dtype=float, copy=True)
+    active = np.flatnonzero(overlap > 0)
     for _ in range(30):
-        extensive = tatara.extensive_overlap(f, radius, young, nu, partner)
-        t_slope = tatara.extensive_compliance(f, radius, young, nu, partner)
-        g = x - extensive - overlap
-        new = np.maximum(x - g / (1.0 - t_slope * k), overlap)
-        done = np.abs(new - x) <= 1e-15 * np.maximum(x, 1e-300)
-        x = np.where(active, new, x)
-        f, k = _gt_force(x, sigma, scale, lam)
-        active &= ~done
-        if not active.any():
+        if active.size == 0:
             break
+        fa, ka, xa = f[active], k[active], x[active]
+        geometry = (radius[active], young[active], nu[active], partner[active])
+        g = xa - tatara.extensive_overlap(fa, *geometry) - overlap[active]
+        new = np.maximum(xa - g / (1.0 - tatara.extensive_compliance(fa, *geometry) * ka), overlap[active])
+        done = np.abs(new - xa) <= 1e-15 * xa
+        x[active] = new
+        f[active], k[active] = _gt_force(new, sigma[active], scale[active], lam[active])
+        active = active[~done]
     t_slope = tatara.extensive_compliance(f, radius, young, nu, partner)
     with np.errstate(divide="ignore"):
         stiffness = np.where(k > 0, 1.0 / (1.0 / np.where(k > 0, k, 1.0) - t_slope), 0.0)

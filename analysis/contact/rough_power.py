@@ -76,6 +76,20 @@ def _base_stiffness(base, overlap, radius, young, nu, partner):
     return (hertz if base == "hertz" else tatara).normal_stiffness(overlap, radius, young, nu, partner)
 
 
+def _join(is_light, light, kernel, base, shifted_overlap, radius_m, young_pa, poisson, partner_radius_m):
+    """light where ``is_light``, else the base kernel at the shifted overlap (evaluated only there:
+    the Tatara base needs a root solve per contact)."""
+    arrays = np.broadcast_arrays(is_light, light, shifted_overlap, *(np.asarray(v, dtype=float) for v in
+                                                                     (radius_m, young_pa, poisson, partner_radius_m)))
+    is_light, light, shifted, radius, young, nu, partner = arrays
+    out = np.array(light, dtype=float, copy=True)
+    heavy = ~is_light
+    if np.any(heavy):
+        out[heavy] = kernel(base, np.maximum(shifted[heavy], 0.0), radius[heavy], young[heavy], nu[heavy],
+                            partner[heavy])
+    return out
+
+
 def transition(radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
                partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
                rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M, roughness_exponent: float = DEFAULT_EXPONENT,
@@ -109,9 +123,8 @@ def normal_force(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike,
     joint = transition(radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m, roughness_exponent,
                        transition_alpha)
     light = joint["force_n"] * (overlap / joint["overlap_m"]) ** roughness_exponent
-    heavy = _base_force(base, np.maximum(overlap - joint["offset_m"], 0.0), radius_m, young_pa, poisson,
-                        partner_radius_m)
-    return np.where(overlap < joint["overlap_m"], light, heavy)
+    return _join(overlap < joint["overlap_m"], light, _base_force, base, overlap - joint["offset_m"],
+                 radius_m, young_pa, poisson, partner_radius_m)
 
 
 def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
@@ -126,9 +139,8 @@ def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayL
                        transition_alpha)
     light = (roughness_exponent * joint["force_n"] / joint["overlap_m"]
              * (overlap / joint["overlap_m"]) ** (roughness_exponent - 1.0))
-    heavy = _base_stiffness(base, np.maximum(overlap - joint["offset_m"], 0.0), radius_m, young_pa, poisson,
-                            partner_radius_m)
-    return np.where(overlap < joint["overlap_m"], light, heavy)
+    return _join(overlap < joint["overlap_m"], light, _base_stiffness, base, overlap - joint["offset_m"],
+                 radius_m, young_pa, poisson, partner_radius_m)
 
 
 def overlap_from_force(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
@@ -143,4 +155,4 @@ def overlap_from_force(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayL
                        transition_alpha)
     light = joint["overlap_m"] * (force / joint["force_n"]) ** (1.0 / roughness_exponent)
     heavy = _base_overlap(base, force, radius_m, young_pa, poisson, partner_radius_m) + joint["offset_m"]
-    return np.where(force < joint["force_n"], light, heavy)
+    return np.where(force < joint["force_n"], light, heavy)   # closed forms: both branches are cheap
