@@ -1,0 +1,241 @@
+"""Shared FEM pieces: the compressible neo-Hookean energy, penalty contact, and a SNES Newton solve.
+
+Strain energy per unit reference volume (compressible neo-Hookean, e.g. Bonet & Wood 2008, Eq. 6.28):
+
+    psi = G/2 (I1 - 3) - G ln J + lambda/2 (ln J)^2,   lambda = 2 G nu / (1 - 2 nu)
+
+which reduces to Hooke's law (G, nu) at small strain. A rigid frictionless plate at
+x_i = R - delta is enforced by the penalty energy (k/2) * integral <X_i + u_i - (R - delta)>_+^2 dA
+over the sphere surface in the reference configuration, k = PENALTY_FACTOR * E / h_contact.
+The plate force is the integral of k <g>_+ dA, which is the exact reaction of that energy.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+import fem  # noqa: F401  (form cache directory)
+
+# Penalty stiffness k = PENALTY_FACTOR * E / h_contact [Pa/m]. The penalty's penetration is
+# ~ 2/(pi * PENALTY_FACTOR * N) of the approach for N elements per contact radius; at 1e4 and
+# N = 5 that is 1.3e-5 of delta (checked in benchmarks/fem_convergence.py).
+PENALTY_FACTOR = 1.0e4
+# A first solve from u = 0 starts with a 100x softer penalty, then restarts at full stiffness.
+PENALTY_START_FRACTION = 1.0e-2
+# The penalty's kink at g = 0 is rounded over a width of this fraction of the peak penetration,
+# which keeps Newton from cycling between contact sets (see smoothed_positive_part).
+SMOOTHING_FRACTION = 0.1
+VOLUME_QUADRATURE_DEGREE = 4
+CONTACT_QUADRATURE_DEGREE = 6
+NEWTON_RELATIVE_TOLERANCE = 1.0e-8  # residual norm / plate force scale (Hertz force at delta)
+NEWTON_MAX_ITERATIONS = 60
+ENERGY_LINE_SEARCH = False
+POLISH_ITERATIONS = 12
+LINE_SEARCH = "basic"  # PETSc SNES line search: full Newton steps (the smoothed penalty keeps them safe)
+
+
+def lame_lambda(shear_pa: float, poisson: float) -> float:
+    return 2.0 * shear_pa * poisson / (1.0 - 2.0 * poisson)
+
+
+def neo_hookean_energy(deformation_gradient, shear_pa: float, poisson: float):
+    import ufl
+
+    lam = lame_lambda(shear_pa, poisson)
+    jacobian = ufl.det(deformation_gradient)
+    first_invariant = ufl.tr(deformation_gradient.T * deformation_gradient)
+    return (0.5 * shear_pa * (first_invariant - 3.0) - shear_pa * ufl.ln(jacobian)
+            + 0.5 * lam * ufl.ln(jacobian) ** 2)
+
+
+def positive_part(value):
+    import ufl
+
+    return ufl.conditional(ufl.gt(value, 0.0), value, 0.0)
+
+
+def smoothed_positive_part(value, width):
+    """<g>_+ with its kink rounded over 0 < g < w: g^2/(2w) there, g - w/2 above (C1)."""
+    import ufl
+
+    return ufl.conditional(ufl.gt(value, width), value - 0.5 * width,
+                           ufl.conditional(ufl.gt(value, 0.0), value ** 2 / (2.0 * width), 0.0))
+
+
+def smoothed_positive_part_slope(value, width):
+    """d/dg of :func:`smoothed_positive_part`: 1 above w, g/w on 0 < g < w, 0 below."""
+    import ufl
+
+    return ufl.conditional(ufl.gt(value, width), 1.0, ufl.conditional(ufl.gt(value, 0.0), value / width, 0.0))
+
+
+def smoothed_penalty_energy(value, width):
+    """Integral of :func:`smoothed_positive_part`: g^3/(6w) for 0 < g < w, (g - w/2)^2/2 + w^2/24 above."""
+    import ufl
+
+    return ufl.conditional(ufl.gt(value, width), 0.5 * (value - 0.5 * width) ** 2 + width ** 2 / 24.0,
+                           ufl.conditional(ufl.gt(value, 0.0), value ** 3 / (6.0 * width), 0.0))
+
+
+def smoothing_width(penalty_pa_m, young_pa: float, poisson: float, radius_m: float, approach_m: float) -> float:
+    """w = SMOOTHING_FRACTION * p0 / k, p0 = 2 E* sqrt(R delta) / (pi R) the Hertz peak pressure:
+    a tenth of the penalty's largest penetration, so the rounding touches only the contact edge."""
+    peak = 2.0 * young_pa / (1.0 - poisson ** 2) * math.sqrt(radius_m * approach_m) / (math.pi * radius_m)
+    return SMOOTHING_FRACTION * peak / penalty_pa_m
+
+
+@dataclass
+class NewtonResult:
+    iterations: int
+    residual_norm: float
+    converged_reason: int
+    seconds: float
+
+
+class NewtonSolver:
+    """Newton (PETSc SNES, backtracking line search) with a MUMPS LU solve, for residual form L."""
+
+    _count = 0
+
+    def __init__(self, residual, jacobian, u, bcs, energy=None):
+        from dolfinx import fem as dfem
+        from dolfinx.fem import petsc as fpetsc
+        from petsc4py import PETSc
+
+        self.u = u
+        self.bcs = bcs
+        self.residual = dfem.form(residual)
+        self.jacobian = dfem.form(jacobian)
+        self.vector = fpetsc.create_vector(self.residual)
+        self.matrix = fpetsc.create_matrix(self.jacobian)
+        self.energy = dfem.form(energy) if energy is not None else None
+        # Globalised Newton (energy line search), then a plain-Newton polish: near convergence
+        # the energy changes fall below round-off and the line search would stall.
+        self.snes = self._make_snes(u.function_space.mesh.comm, LINE_SEARCH, self.energy is not None)
+        self.polish = self._make_snes(u.function_space.mesh.comm, "basic", False)
+        self.solution = u.vector.copy()
+
+    def _function(self, snes, x, b):
+        from dolfinx.fem import petsc as fpetsc
+        from petsc4py import PETSc
+
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        x.copy(self.u.vector)
+        self.u.vector.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        with b.localForm() as local:
+            local.set(0.0)
+        fpetsc.assemble_vector(b, self.residual)
+        fpetsc.apply_lifting(b, [self.jacobian], bcs=[self.bcs], x0=[x], scale=-1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        fpetsc.set_bc(b, self.bcs, x, -1.0)
+
+    def _make_snes(self, comm, line_search: str, with_energy: bool):
+        from petsc4py import PETSc
+
+        NewtonSolver._count += 1
+        prefix = f"fem_newton_{NewtonSolver._count}_"
+        options = PETSc.Options()
+        options[f"{prefix}snes_linesearch_type"] = line_search
+        snes = PETSc.SNES().create(comm)
+        snes.setOptionsPrefix(prefix)
+        snes.setFunction(self._function, self.vector)
+        snes.setJacobian(self._jacobian, self.matrix)
+        if with_energy:  # line search on the total energy: the problem is a minimisation
+            snes.setObjective(self._objective)
+        snes.setType("newtonls")
+        snes.setFromOptions()
+        ksp = snes.getKSP()
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("lu")
+        pc.setFactorSolverType("mumps")
+        return snes
+
+    def _objective(self, snes, x):
+        from dolfinx import fem as dfem
+        from petsc4py import PETSc
+
+        x.copy(self.u.vector)
+        self.u.vector.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        return dfem.assemble_scalar(self.energy)
+
+    def _jacobian(self, snes, x, A, P):
+        from dolfinx.fem import petsc as fpetsc
+
+        A.zeroEntries()
+        fpetsc.assemble_matrix(A, self.jacobian, bcs=self.bcs)
+        A.assemble()
+
+    def sensitivity(self, rhs_form, out) -> None:
+        """Solve J(u) w = rhs (homogeneous Dirichlet rows) at the current u into Function ``out``."""
+        from dolfinx import fem as dfem
+        from dolfinx.fem import petsc as fpetsc
+        from petsc4py import PETSc
+
+        self._jacobian(None, self.u.vector, self.matrix, self.matrix)
+        rhs = fpetsc.assemble_vector(dfem.form(rhs_form))
+        fpetsc.apply_lifting(rhs, [self.jacobian], bcs=[self.bcs], scale=0.0)
+        rhs.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        fpetsc.set_bc(rhs, self.bcs, scale=0.0)
+        ksp = PETSc.KSP().create(self.u.function_space.mesh.comm)
+        ksp.setOperators(self.matrix)
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("lu")
+        pc.setFactorSolverType("mumps")
+        ksp.solve(rhs, out.vector)
+        out.x.scatter_forward()
+
+    def solve(self, force_scale_n: float, relative_tolerance: float = NEWTON_RELATIVE_TOLERANCE,
+              max_iterations: int = NEWTON_MAX_ITERATIONS) -> NewtonResult:
+        """Newton from the current u until ||residual|| < tol * force_scale (raises if it fails)."""
+        start = time.perf_counter()
+        tolerance = relative_tolerance * force_scale_n
+        self.u.vector.copy(self.solution)
+        self.snes.setTolerances(rtol=1e-30, atol=tolerance, stol=1e-30, max_it=max_iterations)
+        self.snes.solve(None, self.solution)
+        iterations = self.snes.getIterationNumber()
+        reason = self.snes.getConvergedReason()
+        snes = self.snes
+        if reason <= 0 and iterations < max_iterations:  # line search stalled: polish with plain Newton
+            self.polish.setTolerances(rtol=1e-30, atol=tolerance, stol=1e-30, max_it=POLISH_ITERATIONS)
+            self.polish.solve(None, self.solution)
+            iterations += self.polish.getIterationNumber()
+            reason = self.polish.getConvergedReason()
+            snes = self.polish
+        self.solution.copy(self.u.vector)
+        self.u.x.scatter_forward()
+        result = NewtonResult(iterations, float(snes.getFunctionNorm()), int(reason), time.perf_counter() - start)
+        if reason <= 0:
+            raise RuntimeError(f"Newton did not converge (SNES reason {reason}) after {result.iterations} "
+                               f"iterations, residual {result.residual_norm:.3e} N")
+        return result
+
+
+def assemble_scalar(form) -> float:
+    from dolfinx import fem as dfem
+
+    return float(dfem.assemble_scalar(dfem.form(form)))
+
+
+def nearest_node(function_space, point) -> int:
+    """Index of the (blocked) node of a vector P2 space nearest to ``point``."""
+    coordinates = function_space.tabulate_dof_coordinates()
+    point = np.asarray(point, dtype=float)
+    return int(np.argmin(np.linalg.norm(coordinates[:, :point.size] - point, axis=1)))
+
+
+def versions() -> dict[str, str]:
+    import dolfinx
+    import gmsh
+    from petsc4py import PETSc
+
+    from analysis.records import environment_versions
+
+    info = environment_versions()
+    info.update({"dolfinx": dolfinx.__version__, "gmsh": gmsh.__version__,
+                 "petsc": ".".join(str(v) for v in PETSc.Sys.getVersion())})
+    return info

@@ -1,0 +1,148 @@
+"""Command line of the FEM single-grain references.
+
+    /usr/bin/python3 -m fem.run --study                 # six nu, both ranges -> reference/fem_package/
+    /usr/bin/python3 -m fem.run --case cases/X.toml [--nu 0.2] [--levels 5] [--out DIR]
+    /usr/bin/python3 -m fem.run --uniaxial [--nu 0.2 ...] [--out DIR]   # F, U(R) vs strain 0-5 %
+
+Run it single-threaded and niced: OMP_NUM_THREADS=1 nice -n 10 /usr/bin/python3 -m fem.run ...
+Each isotropic run writes <run_id>.csv (analysis.records.LEVEL_COLUMNS) and <run_id>.json.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import sys
+import time
+from pathlib import Path
+
+import fem
+from fem import core, isotropic, mesh as fmesh
+
+STUDY_CASE = fem.REPOSITORY_ROOT / "cases" / "fem_single_grain.toml"
+# Published Abaqus C3D20R exponents (Constandinou & Hanley 2022): the nu = 0.01 and 0.49 ends only.
+PUBLISHED_EXPONENTS = {(0, 0.01): 0.3488, (0, 0.49): 0.3650, (1, 0.01): 0.3999, (1, 0.49): 0.4446}
+
+
+def fem_settings(elements_per_contact_radius: float, probe_approach: float) -> dict:
+    return {"material_model": fem.MATERIAL_MODEL, "element": "P2 Lagrange tetrahedra, curved (order-2) geometry",
+            "model": "octant, three symmetry planes, three rigid frictionless penalty plates",
+            "elements_per_contact_radius": elements_per_contact_radius,
+            "contact_zone_factor": fmesh.CONTACT_ZONE_FACTOR, "far_size_fraction": fmesh.FAR_SIZE_FRACTION,
+            "size_gradient": fmesh.SIZE_GRADIENT, "penalty_factor": core.PENALTY_FACTOR,
+            "penalty_start_fraction": core.PENALTY_START_FRACTION, "smoothing_fraction": core.SMOOTHING_FRACTION,
+            "newton_relative_tolerance": core.NEWTON_RELATIVE_TOLERANCE, "line_search": core.LINE_SEARCH,
+            "volume_quadrature_degree": core.VOLUME_QUADRATURE_DEGREE,
+            "contact_quadrature_degree": core.CONTACT_QUADRATURE_DEGREE,
+            "bulk_modulus_method": "secant" if probe_approach > 0 else "tangent",
+            "probe_approach": probe_approach}
+
+
+def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh.ELEMENTS_PER_CONTACT_RADIUS,
+                  probe_approach: float = 0.0, levels_override: int | None = None, log=print) -> Path:
+    """Every level of every range of one Run; writes <out>/<run_id>.csv and .json, returns the CSV path."""
+    from analysis.cases import stress_levels
+    from analysis.fitting import fit_power_law
+    from analysis.records import LEVEL_COLUMNS, git_commit, write_json_atomic, write_rows_atomic
+
+    start = time.perf_counter()
+    config = copy.deepcopy(run.config)
+    if levels_override:
+        for stress_range in config["loading"]["ranges"]:
+            stress_range["n_levels"] = levels_override
+    radius = config["packing"]["radius_m"]
+    shear = config["material"]["shear_modulus_pa"]
+    nu = config["material"]["poisson_ratio"]
+    young = 2.0 * shear * (1.0 + nu)
+    rows, meshes, fits = [], [], []
+    for range_index, stress_range in enumerate(config["loading"]["ranges"]):
+        guess = None
+        range_rows = []
+        for level_index, target in enumerate(stress_levels(stress_range)):
+            level = isotropic.run_level(radius, shear, nu, target, approach_guess_m=guess,
+                                        elements_per_contact_radius=elements_per_contact_radius,
+                                        probe_approach=probe_approach)
+            row = {"run_id": run.run_id, "packing": "single_grain", "law": fem.MATERIAL_MODEL,
+                   "poisson_ratio": nu, "range_index": range_index, "level_index": level_index,
+                   "sigma_target_pa": target, "effective_stress_pa": level.effective_stress_pa,
+                   "wall_approach_m": level.wall_approach_m, "wall_force_n": level.wall_force_n,
+                   "box_volume_m3": level.box_volume_m3, "bulk_modulus_pa": level.bulk_modulus_pa,
+                   "probe_low_stress_pa": level.low.effective_stress_pa if level.low else "",
+                   "probe_high_stress_pa": level.high.effective_stress_pa if level.high else "",
+                   "probe_volumetric_strain": math.log(level.low.box_volume_m3 / level.high.box_volume_m3)
+                   if level.low else "",
+                   "steps": level.newton_iterations, "wall_seconds": level.seconds,
+                   "stress_residual": level.effective_stress_pa / target - 1.0,
+                   "law_residual": level.residual_norm_n / (target * radius ** 2)}
+            range_rows.append(row)
+            meshes.append({"range_index": range_index, "level_index": level_index, **level.mesh})
+            log(f"{run.run_id} range {range_index} level {level_index}: sigma' {level.effective_stress_pa:.4e} Pa "
+                f"K0 {level.bulk_modulus_pa:.5e} Pa, {level.newton_iterations} Newton its, "
+                f"{level.mesh['dofs']} dofs, {level.seconds:.1f} s")
+            if level_index + 1 < stress_range["n_levels"]:
+                guess = isotropic.next_approach_guess(level, stress_levels(stress_range)[level_index + 1],
+                                                      radius, young, nu)
+        rows.extend(range_rows)
+        fit = fit_power_law([r["effective_stress_pa"] for r in range_rows], [r["bulk_modulus_pa"] for r in range_rows])
+        fits.append({"range_index": range_index, "sigma_min_pa": stress_range["sigma_min_pa"],
+                     "sigma_max_pa": stress_range["sigma_max_pa"], "exponent": fit.exponent,
+                     "exponent_stderr": fit.exponent_stderr, "r_squared": fit.r_squared,
+                     "prefactor": fit.prefactor, "n_levels": fit.n_levels,
+                     "published_fem_exponent": PUBLISHED_EXPONENTS.get((range_index, round(nu, 4)))})
+        log(f"{run.run_id} range {range_index}: n = {fit.exponent:.4f} (R^2 {fit.r_squared:.5f})")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    csv_path = out_dir / f"{run.run_id}.csv"
+    write_rows_atomic(csv_path, rows, LEVEL_COLUMNS)
+    write_json_atomic(csv_path.with_suffix(".json"), {
+        "run_id": run.run_id, "case": config, "case_source": run.source, "fem": fem_settings(
+            elements_per_contact_radius, probe_approach), "fits": fits, "meshes": meshes,
+        "versions": core.versions(), "git": _provenance(git_commit()), "wall_seconds": time.perf_counter() - start,
+        "columns_note": "steps = Newton iterations; law_residual = final Newton residual norm / (sigma_target R^2); "
+                        "probe_* empty when K0 is the exact tangent of the discrete problem"})
+    return csv_path
+
+
+def _provenance(commit: dict) -> dict:
+    """The git commit; a run from an exported snapshot (git archive) names it in FEM_SOURCE_COMMIT."""
+    import os
+
+    if commit.get("commit") == "unknown" and os.environ.get("FEM_SOURCE_COMMIT"):
+        return {"commit": os.environ["FEM_SOURCE_COMMIT"], "dirty": False, "snapshot": True}
+    return commit
+
+
+def main(argv=None) -> int:
+    from analysis.cases import load_case
+
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--study", action="store_true", help=f"run {STUDY_CASE.relative_to(fem.REPOSITORY_ROOT)}")
+    parser.add_argument("--case", type=Path, help="a case file (isotropic six-plate runs)")
+    parser.add_argument("--uniaxial", action="store_true", help="uniaxial F and U(R) vs strain (see fem.uniaxial)")
+    parser.add_argument("--nu", type=float, action="append", help="only these Poisson ratios (repeatable)")
+    parser.add_argument("--levels", type=int, help="override n_levels of every range")
+    parser.add_argument("--elements-per-contact-radius", type=float, default=fmesh.ELEMENTS_PER_CONTACT_RADIUS)
+    parser.add_argument("--probe-approach", type=float, default=0.0,
+                        help="0: exact tangent K0 (default); h > 0: secant of delta(1 -+ h)")
+    parser.add_argument("--out", type=Path, help="output directory (default: the case's outputs.directory)")
+    args = parser.parse_args(argv)
+    if args.uniaxial:
+        from fem import uniaxial
+        out = args.out or fem.REPOSITORY_ROOT / "reference" / "fem_package"
+        uniaxial.write_study(out, args.nu or uniaxial.STUDY_POISSON)
+        return 0
+    case = STUDY_CASE if args.study else args.case
+    if case is None:
+        parser.error("give --study, --case or --uniaxial")
+    for run in load_case(case):
+        nu = run.config["material"]["poisson_ratio"]
+        if args.nu and not any(abs(nu - v) < 1e-12 for v in args.nu):
+            continue
+        out = args.out or fem.REPOSITORY_ROOT / run.config["outputs"]["directory"]
+        path = run_isotropic(run, out, args.elements_per_contact_radius, args.probe_approach, args.levels,
+                             log=lambda text: print(text, flush=True))
+        print(f"wrote {path}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
