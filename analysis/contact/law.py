@@ -119,8 +119,9 @@ class ContactLaw:
         """GJM alpha = sigma R*/a0^2 at force F (0 for a smooth law): alpha < 0.05 means Hertz-like."""
         if self.roughness == "none":
             return np.zeros(np.broadcast_shapes(np.shape(force_n), np.shape(radius_m), np.shape(partner_radius_m)))
+        sigma = self.parameters.get("rms_roughness_m", PARAMETER_FIELDS["rms_roughness_m"].default)
         return rough_power.roughness_parameter(force_n, radius_m, self.young_pa, self.poisson, partner_radius_m,
-                                               self.parameters["rms_roughness_m"])
+                                               sigma)
 
 
 def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> ContactLaw:
