@@ -201,6 +201,11 @@ def test_gt_against_power_law_measured_difference():
     k_gt = rough_gt.normal_stiffness(d_gt, R, E, NU)
     k_pw = rough_power.normal_stiffness(d_pw, R, E, NU)
     assert np.all(k_gt < k_pw) and np.max(np.abs(np.log(k_pw / k_gt))) < 0.06
+    # GJM: at alpha = 0.05 Hertz is good to a few per cent; GT's stiffness there is 5.4 % below Hertz's
+    joint = np.array([34.1768])
+    k_ratio = rough_gt.normal_stiffness(rough_gt.overlap_from_force(joint, R, E, NU), R, E, NU) / \
+        hertz.normal_stiffness(hertz.overlap_from_force(joint, R, E, NU), R, E, NU)
+    assert_allclose(k_ratio, 0.946, atol=0.002)
     light = np.array([0.3])
     d_gt, d_pw = rough_gt.overlap_from_force(light, R, E, NU), rough_power.overlap_from_force(light, R, E, NU)
     ratio = rough_power.normal_stiffness(d_pw, R, E, NU) / rough_gt.normal_stiffness(d_gt, R, E, NU)
