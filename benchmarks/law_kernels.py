@@ -67,7 +67,8 @@ def main() -> None:
 
     lines = [f"# law kernels on {m} contacts (10 % wall, 90 % grain-grain, R = 1 mm, E = {E:.3g} Pa, nu = {NU})",
              f"# {platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}, "
-             f"{platform.machine()}, {os.cpu_count()} CPUs; best of {args.repeat}",
+             f"{platform.machine()}, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} at start "
+             f"(shared machine: timings vary up to ~2x with load); best of {args.repeat}",
              f"# rough_gt table build, cold cache: {table_seconds:.2f} s for {rough_gt.table.cache_info().currsize} "
              f"table(s) (wall and equal-grain contacts share lambda: sqrt(2) sigma_s with R/2)",
              f"{'law':28s} {'force us/contact':>17s} {'x hertz':>8s} {'stiffness us':>13s} {'inverse us':>11s}"]
