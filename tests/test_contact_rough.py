@@ -166,6 +166,15 @@ def test_gt_inverse_and_tangent(base):
         assert_allclose(rough_gt.normal_stiffness(overlaps, R, E, NU, partner, base), numeric, rtol=1e-5)
 
 
+@pytest.mark.parametrize("roughness", [rough_gt, rough_power])
+@pytest.mark.parametrize("base", ["hertz", "tatara"])
+def test_scalar_and_2d_inputs_keep_their_shape(roughness, base):
+    for overlap in (2e-6, np.full((2, 3), 2e-6)):
+        for kernel in (roughness.normal_force, roughness.normal_stiffness, roughness.overlap_from_force):
+            out = kernel(overlap, R, E, NU, R, base)
+            assert np.shape(out) == np.shape(overlap) and np.all(np.isfinite(out)) and np.all(out > 0)
+
+
 def test_gt_tatara_composition_adds_the_extensive_term():
     force = np.logspace(-2, 3, 11)
     delta = rough_gt.overlap_from_force(force, R, E, NU, base="tatara")

@@ -505,6 +505,9 @@ def _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sig
     from x = delta (a lower bound, T >= 0); only unconverged contacts are iterated.
     Returns F and the series tangent 1/(1/k_GT - T').
     """
+    shape = np.shape(overlap)
+    overlap, force, slope, radius, young, nu, partner, sigma, scale, lam = (
+        np.ravel(v) for v in np.broadcast_arrays(overlap, force, slope, radius, young, nu, partner, sigma, scale, lam))
     f = np.array(force, dtype=float, copy=True)
     k = np.array(slope, dtype=float, copy=True)
     x = np.array(overlap, dtype=float, copy=True)
@@ -523,4 +526,4 @@ def _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sig
     t_slope = tatara.extensive_compliance(f, radius, young, nu, partner)
     with np.errstate(divide="ignore"):
         stiffness = np.where(k > 0, 1.0 / (1.0 / np.where(k > 0, k, 1.0) - t_slope), 0.0)
-    return np.where(overlap > 0, f, 0.0), stiffness
+    return np.where(overlap > 0, f, 0.0).reshape(shape), stiffness.reshape(shape)
