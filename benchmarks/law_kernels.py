@@ -5,8 +5,8 @@
 What the YADE adapter pays per contact update when it calls ``law.normal_force(overlaps, radii,
 partner_radii)`` every few steps: a monodisperse 1 mm packing, 10 % wall contacts and 90 %
 grain-grain contacts, overlaps log-spread over 1e-9..1e-5 m (light to ~100 MPa). Best of
-``--repeat`` timings (warm caches: rough_gt's one-off table build, ~1 s per distinct lambda,
-is reported separately). Also times lateral_extension.contact_offsets on the same contacts.
+``--repeat`` timings with warm caches; rough_gt's first call, which loads (or solves) its node
+tables, is reported separately. Also times lateral_extension.contact_offsets on the same contacts.
 Writes benchmarks/results/law_kernels.txt.
 """
 from __future__ import annotations
@@ -61,16 +61,18 @@ def main() -> None:
     partners = np.where(rng.uniform(size=m) < 0.1, np.inf, R)
 
     start = time.perf_counter()
-    rough_gt.table.cache_clear()
+    rough_gt.node_table.cache_clear()
     make("hertz", "rough_gt").normal_force(overlaps, radii, partners)
     table_seconds = time.perf_counter() - start
+    shipped = bool(rough_gt._stored())
 
     lines = [f"# law kernels on {m} contacts (10 % wall, 90 % grain-grain, R = 1 mm, E = {E:.3g} Pa, nu = {NU})",
              f"# {platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}, "
              f"{platform.machine()}, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} at start "
              f"(shared machine: timings vary up to ~2x with load); best of {args.repeat}",
-             f"# rough_gt table build, cold cache: {table_seconds:.2f} s for {rough_gt.table.cache_info().currsize} "
-             f"table(s) (wall and equal-grain contacts share lambda: sqrt(2) sigma_s with R/2)",
+             f"# rough_gt first call, cold cache: {table_seconds:.2f} s for {rough_gt.node_table.cache_info().currsize} "
+             f"node tables ({'shipped tables loaded' if shipped else 'solved'}; wall and equal-grain contacts "
+             f"share lambda)",
              f"{'law':28s} {'force us/contact':>17s} {'x hertz':>8s} {'stiffness us':>13s} {'inverse us':>11s}"]
     hertz_time = None
     for base, roughness in LAWS:

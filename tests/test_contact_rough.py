@@ -249,3 +249,20 @@ def test_gt_influence_matrix_reproduces_hertz_deflection():
     assert_allclose(matrix @ pressure, np.pi * (2 - mids ** 2) / 4, rtol=5e-5)   # measured 2.8e-5, O(N^-2)
     # uniform unit pressure on the whole disc: centre deflection 2 (= 2 p c (1 - nu^2)/E)
     assert_allclose(rough_gt._disc_deflection(np.array([0.0]), np.array([1.0])), 2.0, rtol=1e-14)
+
+
+def test_shipped_node_tables_match_the_solver():
+    # the tables in analysis/contact/data are used only with a matching signature; check one is current
+    stored = rough_gt._stored()
+    assert stored, "regenerate: python3 -m analysis.contact.rough_gt --write-tables"
+    assert set(stored) == set(range(rough_gt.STORED_NODES[0], rough_gt.STORED_NODES[1] + 1))
+    node = int(np.floor(np.log10(float(rough_gt.gt_parameter(R))) * rough_gt.LAMBDA_NODES_PER_DECADE))
+    fresh = rough_gt._Table(rough_gt.lambda_node(node)).y
+    assert_allclose(stored[node], fresh, rtol=0, atol=1e-12)
+
+
+def test_node_tables_written_elsewhere_round_trip(tmp_path):
+    path = rough_gt.write_tables(tmp_path / "tables.npz", nodes=(-30, -30))
+    with np.load(path) as data:
+        assert str(data["signature"]) == rough_gt.solver_signature()
+        assert_allclose(data["log_forces"][0], rough_gt.table(rough_gt.lambda_node(-30)).y, rtol=0, atol=1e-12)

@@ -21,8 +21,10 @@ and F = E* sqrt(R*) sigma^(3/2) Fhat(delta/sigma; lambda), Hertz being Fhat = (4
 Fhat is tabulated once per lambda (``functools.lru_cache``, ~1 s, 193 nodes) on delta/sigma in [1e-3, 1e5]
 and interpolated monotonically (PCHIP of log F against log delta), so F, dF/d delta and the inverse
 are vectorised and C^1. Tables are built at lambda nodes 10^(k/8) and any lambda is interpolated
-(cubic Lagrange in log lambda, error < 1e-6; :func:`log_force`), so one grain costs 4 tables
-(~4 s, once per process) and a polydisperse packing only a few more.
+(cubic Lagrange in log lambda, error < 1e-6; :func:`log_force`), so one grain needs 4 node tables and
+a polydisperse packing only a few more. The nodes for lambda = 10^-1.5..10 ship with the code
+(``data/rough_gt_tables.npz``, written by ``python3 -m analysis.contact.rough_gt --write-tables`` and
+used only when its solver signature matches); others are solved on first use (~1-2 s each).
 Below the table: the rigid light-load limit (closed form, see
 :func:`light_load_force`); above it: Hertz with the offset reached at the table end (the true offset
 still grows like F^(2/9); at delta/sigma = 1e5 this is far beyond any strain of interest).
@@ -54,6 +56,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import functools
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -208,11 +211,13 @@ def _table_overlaps() -> np.ndarray:
 class _Table:
     """Monotone C^1 interpolant of log Fhat(log delta/sigma) for one lambda, with both tails."""
 
-    def __init__(self, lam: float):
+    def __init__(self, lam: float, log_forces: np.ndarray | None = None):
         self.lam = lam
         self.x = np.log(_table_overlaps())
-        with _single_threaded_blas():
-            self.y = np.log(solve_dimensionless(np.exp(self.x), lam)["force"])
+        if log_forces is None:
+            with _single_threaded_blas():
+                log_forces = np.log(solve_dimensionless(np.exp(self.x), lam)["force"])
+        self.y = np.asarray(log_forces, dtype=float)
         self.forward = PchipInterpolator(self.x, self.y, extrapolate=False)
         self.slope = self.forward.derivative()
         self.backward = PchipInterpolator(self.y, self.x, extrapolate=False)
@@ -284,8 +289,52 @@ class _Table:
 
 @functools.lru_cache(maxsize=64)
 def table(lam: float) -> _Table:
-    """The tabulated dimensionless law for one lambda (cached)."""
+    """The tabulated dimensionless law for one lambda (cached; always solved, never read from disk)."""
     return _Table(lam)
+
+
+# Node tables shipped with the code (``python3 -m analysis.contact.rough_gt --write-tables``): used only
+# if their solver signature matches this module's, so a changed solver never reads stale numbers.
+STORED_TABLES = Path(__file__).with_name("data") / "rough_gt_tables.npz"
+STORED_NODES = (-12, 8)          # lambda = 10^-1.5 .. 10: radii 0.1-10 mm, beta 5-500 um at the defaults
+
+
+def solver_signature() -> str:
+    """Every setting that changes a table; stored with the tables and checked on loading."""
+    return (f"v1;rings={_N_RINGS};cut={HEIGHT_CUTOFF_SIGMAS};lowest={_LOWEST_HEIGHT};gauss={_NODES.size};"
+            f"grid={_TABLE_MIN:g},{_TABLE_MAX:g},{_TABLE_DENSE[0]:g},{_TABLE_DENSE[1]:g},"
+            f"{_POINTS_PER_DECADE},{_DENSE_POINTS_PER_DECADE};nodes_per_decade={LAMBDA_NODES_PER_DECADE}")
+
+
+@functools.lru_cache(maxsize=1)
+def _stored() -> dict[int, np.ndarray]:
+    try:
+        with np.load(STORED_TABLES, allow_pickle=False) as data:
+            if str(data["signature"]) != solver_signature():
+                return {}
+            return {int(k): np.array(y) for k, y in zip(data["nodes"], data["log_forces"])}
+    except (OSError, KeyError, ValueError):
+        return {}
+
+
+@functools.lru_cache(maxsize=256)
+def node_table(index: int) -> _Table:
+    """Table of lambda node ``index`` (lambda = 10^(index/8)): shipped if available, else solved once."""
+    stored = _stored().get(int(index))
+    if stored is not None:
+        return _Table(lambda_node(index), stored)
+    return table(lambda_node(index))
+
+
+def write_tables(path: Path = STORED_TABLES, nodes: tuple[int, int] = STORED_NODES) -> Path:
+    """Solve and store the node tables ``nodes[0]..nodes[1]`` with the solver signature."""
+    indices = np.arange(nodes[0], nodes[1] + 1)
+    log_forces = np.stack([_Table(lambda_node(int(k))).y for k in indices])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(path, nodes=indices, log_forces=log_forces, signature=np.array(solver_signature()))
+    _stored.cache_clear()
+    node_table.cache_clear()
+    return path
 
 
 # ----------------------------------------------------------------------------- interpolation in lambda
@@ -311,7 +360,7 @@ def _stencil(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 @functools.lru_cache(maxsize=16)
 def _stacked(first_node: int, last_node: int) -> np.ndarray:
     """PCHIP coefficients (nodes, n-1, 4) of node tables first..last (all share the same knots)."""
-    return np.ascontiguousarray(np.stack([table(lambda_node(node)).forward.c.T
+    return np.ascontiguousarray(np.stack([node_table(node).forward.c.T
                                           for node in range(first_node, last_node + 1)]))
 
 
@@ -334,7 +383,7 @@ def log_force(s: ArrayLike, lam: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     if s.size == 0:
         return value.reshape(shape), slope.reshape(shape)
     low_node = int(first.min())
-    knots = table(lambda_node(low_node)).x
+    knots = node_table(low_node).x
     inside = (s >= _TABLE_MIN) & (s <= _TABLE_MAX)
     if np.any(inside):
         x = np.log(s[inside])
@@ -355,7 +404,7 @@ def log_force(s: ArrayLike, lam: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
             d = np.zeros(index.shape)
             for node in np.unique(index):
                 members = index == node
-                f, df = table(lambda_node(int(node))).force(s[outside][members])
+                f, df = node_table(int(node)).force(s[outside][members])
                 with np.errstate(divide="ignore", invalid="ignore"):
                     v[members] = np.log(f)
                     d[members] = df * s[outside][members] / f
@@ -425,7 +474,7 @@ def _gt_overlap(force, sigma, scale, lam):
     x = np.zeros(target.shape)
     for node in np.unique(nearest):
         members = nearest == node
-        x[members] = table(lambda_node(int(node))).log_overlap_guess(target[members])
+        x[members] = node_table(int(node)).log_overlap_guess(target[members])
     active = np.ones(target.shape, bool)
     for _ in range(20):
         value, log_slope = log_force(np.exp(x[active]), lam_loaded[active])
@@ -527,3 +576,13 @@ def _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sig
     with np.errstate(divide="ignore"):
         stiffness = np.where(k > 0, 1.0 / (1.0 / np.where(k > 0, k, 1.0) - t_slope), 0.0)
     return np.where(overlap > 0, f, 0.0).reshape(shape), stiffness.reshape(shape)
+
+
+if __name__ == "__main__":
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Solve and store the rough_gt node tables.")
+    parser.add_argument("--write-tables", action="store_true", help=f"write {STORED_TABLES}")
+    arguments = parser.parse_args()
+    if arguments.write_tables:
+        print(write_tables())
