@@ -159,6 +159,11 @@ def solve_dimensionless(overlap_sigmas: ArrayLike, lam: float, n_rings: int = _N
 
     Units: heights in sigma, radii in sqrt(R* sigma), pressure in (4/3) eta E* sqrt(beta) sigma^(3/2).
     """
+    with _single_threaded_blas():
+        return _solve_dimensionless(overlap_sigmas, lam, n_rings)
+
+
+def _solve_dimensionless(overlap_sigmas: ArrayLike, lam: float, n_rings: int) -> dict[str, np.ndarray]:
     overlaps = np.asarray(overlap_sigmas, dtype=float)
     if np.any(np.diff(overlaps) <= 0):
         raise ValueError("overlaps must increase (continuation)")
@@ -215,8 +220,7 @@ class _Table:
         self.lam = lam
         self.x = np.log(_table_overlaps())
         if log_forces is None:
-            with _single_threaded_blas():
-                log_forces = np.log(solve_dimensionless(np.exp(self.x), lam)["force"])
+            log_forces = np.log(solve_dimensionless(np.exp(self.x), lam)["force"])
         self.y = np.asarray(log_forces, dtype=float)
         self.forward = PchipInterpolator(self.x, self.y, extrapolate=False)
         self.slope = self.forward.derivative()
@@ -300,7 +304,10 @@ STORED_NODES = (-12, 8)          # lambda = 10^-1.5 .. 10: radii 0.1-10 mm, beta
 
 
 def solver_signature() -> str:
-    """Every setting that changes a table; stored with the tables and checked on loading."""
+    """Every setting that changes a table; stored with the tables and checked on loading.
+
+    Bump the leading version whenever the solver itself changes (equations, Newton tolerance, ...).
+    """
     return (f"v1;rings={_N_RINGS};cut={HEIGHT_CUTOFF_SIGMAS};lowest={_LOWEST_HEIGHT};gauss={_NODES.size};"
             f"grid={_TABLE_MIN:g},{_TABLE_MAX:g},{_TABLE_DENSE[0]:g},{_TABLE_DENSE[1]:g},"
             f"{_POINTS_PER_DECADE},{_DENSE_POINTS_PER_DECADE};nodes_per_decade={LAMBDA_NODES_PER_DECADE}")
