@@ -23,8 +23,6 @@ import fem  # noqa: F401  (form cache directory)
 # ~ 2/(pi * PENALTY_FACTOR * N) of the approach for N elements per contact radius; at 1e4 and
 # N = 5 that is 1.3e-5 of delta (checked in benchmarks/fem_convergence.py).
 PENALTY_FACTOR = 1.0e4
-# A first solve from u = 0 starts with a 100x softer penalty, then restarts at full stiffness.
-PENALTY_START_FRACTION = 1.0e-2
 # The penalty's kink at g = 0 is rounded over a width of this fraction of the peak penetration,
 # which keeps Newton from cycling between contact sets (see smoothed_positive_part).
 SMOOTHING_FRACTION = 0.1

@@ -28,6 +28,10 @@ import fem  # noqa: F401
 from fem import core, mesh as fmesh
 
 DEFAULT_PROBE_APPROACH = 0.01
+# Penalty continuation from rest (fractions of the full penalty), tried in order until Newton
+# converges; intermediate stages are solved only to STAGE_TOLERANCE (they are predictors).
+PENALTY_STAGES = ((1.0e-2, 1.0), (1.0e-3, 1.0e-2, 1.0e-1, 1.0), (1.0e-4, 1.0e-3, 1.0e-2, 3.0e-2, 1.0e-1, 3.0e-1, 1.0))
+STAGE_TOLERANCE = 1.0e-4
 
 
 @dataclass
@@ -163,20 +167,33 @@ class OctantModel:
         if self._approach > 0:  # predictor: scale the previous solution to the new approach
             self.u.x.array[:] *= approach_m / self._approach
             newton = self.solver.solve(force_scale_n, relative_tolerance)
-        else:  # first solve on this mesh from u = 0: penalty continuation, soft then full
-            self.penalty_constant.value = self.penalty * core.PENALTY_START_FRACTION
-            self.width.value = width(self.penalty * core.PENALTY_START_FRACTION)
-            start = self.solver.solve(force_scale_n, relative_tolerance)
-            self.penalty_constant.value = self.penalty
-            self.width.value = width(self.penalty)
-            newton = self.solver.solve(force_scale_n, relative_tolerance)
-            newton.iterations += start.iterations
+        else:
+            newton = self._solve_from_rest(force_scale_n, relative_tolerance, width)
         self._approach = approach_m
         plate_forces = tuple(float(dfem.assemble_scalar(form)) for form in self.force_forms)
         force = 4.0 * float(np.mean(plate_forces))
         side = 2.0 * (self.radius - approach_m)
         return ProbeState(approach_m, force, plate_forces, force / side ** 2, side ** 3,
                           newton.iterations, newton.residual_norm)
+
+    def _solve_from_rest(self, force_scale_n, relative_tolerance, width):
+        """First solve on this mesh, from u = 0: penalty continuation (soft -> full stiffness),
+        the soft stages to a loose tolerance. If Newton fails, restart from rest with more stages."""
+        iterations = 0
+        for stages in PENALTY_STAGES:
+            self.u.x.array[:] = 0.0
+            try:
+                for index, fraction in enumerate(stages):
+                    last = index == len(stages) - 1
+                    self.penalty_constant.value = self.penalty * fraction
+                    self.width.value = width(self.penalty * fraction)
+                    newton = self.solver.solve(force_scale_n, relative_tolerance if last else STAGE_TOLERANCE)
+                    iterations += newton.iterations
+                newton.iterations = iterations
+                return newton
+            except RuntimeError as error:
+                failure = error
+        raise failure
 
     def force_slope(self) -> float:
         """dF/d(delta) of the full-sphere wall force at the current solution [N/m] (one linear solve)."""

@@ -30,7 +30,8 @@ def fem_settings(elements_per_contact_radius: float, probe_approach: float) -> d
             "elements_per_contact_radius": elements_per_contact_radius,
             "contact_zone_factor": fmesh.CONTACT_ZONE_FACTOR, "far_size_fraction": fmesh.FAR_SIZE_FRACTION,
             "size_gradient": fmesh.SIZE_GRADIENT, "penalty_factor": core.PENALTY_FACTOR,
-            "penalty_start_fraction": core.PENALTY_START_FRACTION, "smoothing_fraction": core.SMOOTHING_FRACTION,
+            "penalty_stages": isotropic.PENALTY_STAGES, "stage_tolerance": isotropic.STAGE_TOLERANCE,
+            "smoothing_fraction": core.SMOOTHING_FRACTION,
             "newton_relative_tolerance": core.NEWTON_RELATIVE_TOLERANCE, "line_search": core.LINE_SEARCH,
             "volume_quadrature_degree": core.VOLUME_QUADRATURE_DEGREE,
             "contact_quadrature_degree": core.CONTACT_QUADRATURE_DEGREE,
@@ -54,14 +55,20 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
     shear = config["material"]["shear_modulus_pa"]
     nu = config["material"]["poisson_ratio"]
     young = 2.0 * shear * (1.0 + nu)
-    rows, meshes, fits = [], [], []
+    rows, meshes, fits, failures = [], [], [], []
     for range_index, stress_range in enumerate(config["loading"]["ranges"]):
         guess = None
         range_rows = []
         for level_index, target in enumerate(stress_levels(stress_range)):
-            level = isotropic.run_level(radius, shear, nu, target, approach_guess_m=guess,
-                                        elements_per_contact_radius=elements_per_contact_radius,
-                                        probe_approach=probe_approach)
+            try:
+                level = isotropic.run_level(radius, shear, nu, target, approach_guess_m=guess,
+                                            elements_per_contact_radius=elements_per_contact_radius,
+                                            probe_approach=probe_approach)
+            except RuntimeError as error:  # recorded in the sidecar; the fit uses the levels that converged
+                failures.append({"range_index": range_index, "level_index": level_index, "sigma_target_pa": target,
+                                 "error": str(error)})
+                log(f"{run.run_id} range {range_index} level {level_index}: FAILED {error}")
+                continue
             row = {"run_id": run.run_id, "packing": "single_grain", "law": fem.MATERIAL_MODEL,
                    "poisson_ratio": nu, "range_index": range_index, "level_index": level_index,
                    "sigma_target_pa": target, "effective_stress_pa": level.effective_stress_pa,
@@ -95,7 +102,7 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
     write_rows_atomic(csv_path, rows, LEVEL_COLUMNS)
     write_json_atomic(csv_path.with_suffix(".json"), {
         "run_id": run.run_id, "case": config, "case_source": run.source, "fem": fem_settings(
-            elements_per_contact_radius, probe_approach), "fits": fits, "meshes": meshes,
+            elements_per_contact_radius, probe_approach), "fits": fits, "meshes": meshes, "failed_levels": failures,
         "versions": core.versions(), "git": _provenance(git_commit()), "wall_seconds": time.perf_counter() - start,
         "columns_note": "steps = Newton iterations; law_residual = final Newton residual norm / (sigma_target R^2); "
                         "probe_* empty when K0 is the exact tangent of the discrete problem"})
