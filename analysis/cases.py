@@ -65,6 +65,11 @@ NUMERICS_FIELDS: dict[str, Field] = {
     "max_steps_per_level": Field(int, 1_000_000, "steps", "Give up (error) if a level does not converge.",
                                  check=lambda v: None if v >= 1 else "must be >= 1"),
     "servo_max_velocity_m_s": Field(float, 1.0, "m/s", "Cap on wall speed in the stress servo.", check=positive),
+    "servo_stress_damping": Field(float, 0.95, "-",
+                                  "TriaxialStressController.stressDamping: the servo moves a wall by (1 - this) of "
+                                  "the stiffness-predicted step (plus 0.8 of its last step). YADE's 0.25 drives steep "
+                                  "laws (rough surfaces at light load) into a limit cycle; 0.95 converges for all laws.",
+                                  check=in_interval(0.0, 1.0)),
     "modulus_uncertainty_warning": Field(float, 1.0e-4, "-",
                                          "Warn when a level's K0 rounding/law-residual bound (analysis.probes) "
                                          "exceeds this; suggests a higher-precision build.",

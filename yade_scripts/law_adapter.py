@@ -11,6 +11,13 @@ makes it carry the force of any law of :mod:`analysis.contact` at that overlap. 
 
 The law residual max |F_yade / F_law(un) - 1| is part of every equilibrium test, so no
 contact can carry a stale or default stiffness at a recorded state.
+
+The stress servo (TriaxialStressController) steps each wall by (F - F_goal)/k with k the sum of
+the wall contacts' ``kn``, which Mindlin sets to 1.5 kno sqrt(un), Hertz's tangent. For a law whose
+tangent differs much from that (the light-load regime of a rough surface is nearly exponential),
+the servo overshoots into a limit cycle. So for custom laws a ``PyRunner`` placed between the
+InteractionLoop and the servo calls :meth:`LawAdapter.impose_wall_tangent_stiffness` every step:
+it rescales each wall contact's ``kn`` to the law's own tangent dF/d(un).
 """
 from __future__ import annotations
 
@@ -47,6 +54,9 @@ class LawAdapter:
         self.deformable_by_body = deformable_by_body
         # Stock Hertz is exact between grains: only wall contacts need imposing then.
         self.governs_all_contacts = not law.is_stock_hertz
+        # Non-Hertz laws also give the servo their own tangent stiffness (see module docstring).
+        self.needs_tangent_servo = not law.is_stock_hertz
+        self._wall_tangent_ratios: list[tuple[object, float]] = []
 
     def _governed(self, interaction) -> bool:
         if not interaction.isReal:
@@ -78,8 +88,8 @@ class LawAdapter:
             normals[index] = (float(normal[0]), float(normal[1]), float(normal[2]))
         return ContactArrays(interactions, overlap, radius, partner, force, body1, body2, normals)
 
-    def target_forces(self, contacts: ContactArrays) -> np.ndarray:
-        """Force [N] the law gives each contact at its overlap (plus lateral-extension offsets)."""
+    def law_overlaps(self, contacts: ContactArrays) -> np.ndarray:
+        """Overlap [m] at which the pair law is evaluated: geometric, plus lateral-extension offsets."""
         overlap = contacts.overlap_m
         if self.law.lateral_extension:
             from analysis.contact import lateral_extension
@@ -87,14 +97,20 @@ class LawAdapter:
             overlap = overlap + lateral_extension.contact_offsets(
                 contacts.body1, contacts.body2, contacts.normals, contacts.yade_force_n,
                 self.radius_by_body, self.deformable_by_body, self.law.young_pa, self.law.poisson)
-        return self.law.normal_force(overlap, contacts.radius_m, contacts.partner_radius_m)
+        return overlap
+
+    def target_forces(self, contacts: ContactArrays) -> np.ndarray:
+        """Force [N] the law gives each contact at its overlap (plus lateral-extension offsets)."""
+        return self.law.normal_force(self.law_overlaps(contacts), contacts.radius_m, contacts.partner_radius_m)
 
     def update(self) -> float:
         """Re-impose the law on every governed contact; returns the law residual before the update."""
         contacts = self.gather()
         if not contacts.interactions:
+            self._wall_tangent_ratios = []
             return 0.0
-        target = self.target_forces(contacts)
+        law_overlap = self.law_overlaps(contacts)
+        target = self.law.normal_force(law_overlap, contacts.radius_m, contacts.partner_radius_m)
         residual = law_residual(contacts.yade_force_n, target)
         positive = contacts.overlap_m > 0
         # kno only scales un^(3/2); at un <= 0 any finite value is harmless, keep the old one.
@@ -103,7 +119,24 @@ class LawAdapter:
         for interaction, value, is_positive in zip(contacts.interactions, kno, positive):
             if is_positive:
                 interaction.phys.kno = float(value)
+        if self.needs_tangent_servo:
+            self._remember_wall_tangents(contacts, law_overlap, kno, positive)
         return residual
+
+    def _remember_wall_tangents(self, contacts: ContactArrays, law_overlap: np.ndarray, kno: np.ndarray,
+                                positive: np.ndarray) -> None:
+        """Ratio of the law's tangent to Mindlin's kn = 1.5 kno sqrt(un) for each loaded wall contact."""
+        wall = np.isinf(contacts.partner_radius_m) & positive
+        tangent = self.law.normal_stiffness(law_overlap[wall], contacts.radius_m[wall], contacts.partner_radius_m[wall])
+        mindlin = 1.5 * kno[wall] * np.sqrt(contacts.overlap_m[wall])
+        ratios = tangent / mindlin
+        self._wall_tangent_ratios = [(interaction, float(ratio)) for interaction, ratio
+                                     in zip(np.asarray(contacts.interactions, dtype=object)[wall], ratios)]
+
+    def impose_wall_tangent_stiffness(self) -> None:
+        """PyRunner hook, every step after the InteractionLoop: wall contacts' kn = the law's tangent."""
+        for interaction, ratio in self._wall_tangent_ratios:
+            interaction.phys.kn = interaction.phys.kn * ratio
 
 
 def law_residual(yade_force_n: np.ndarray, target_force_n: np.ndarray) -> float:

@@ -36,16 +36,20 @@ def set_servo_goal(scene: Scene, target_pa: float) -> None:
 
 
 def servo_speed_limit(scene: Scene, target_pa: float) -> float:
-    """Wall speed cap for one level [m/s]: the case's cap, but at most a tenth of the level's overlap per step.
+    """Wall speed cap for one level [m/s]: the case's cap, but a small fraction of the level's overlap per step.
 
     Out of contact, TriaxialStressController moves each wall by max_vel*dt per step. A step larger than the
     overlap the level needs makes the walls bounce in and out of contact for ever (seen at 1 kPa with the time
-    step set for 500 MPa), so the cap follows the level.
+    step set for 500 MPa), so the cap follows the level. Between law updates a contact keeps its kno, so its
+    force lags the law by about (d ln F / d ln un) x (relative overlap change): steep laws (a rough surface at
+    light load) get a proportionally smaller step, Hertz (slope 3/2) a tenth of the overlap.
     """
     cap = scene.run.config["numerics"]["servo_max_velocity_m_s"]
     force = target_pa * (2.0 * scene.radius_m) ** 2
     overlap = float(scene.law.overlap_from_force(force, scene.radius_m))
-    return min(cap, 0.1 * overlap / float(O.dt))
+    log_slope = float(scene.law.normal_stiffness(overlap, scene.radius_m)) * overlap / force
+    fraction = 0.1 * min(1.0, 1.5 / max(log_slope, 1e-12))
+    return min(cap, fraction * overlap / float(O.dt))
 
 
 def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,

@@ -14,7 +14,7 @@ import numpy as np
 from yade import O
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, FrictMat, GlobalStiffnessTimeStepper,
                           Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
-                          Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin, NewtonIntegrator,
+                          Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin, NewtonIntegrator, PyRunner,
                           TriaxialStressController)
 from yade import utils
 
@@ -114,6 +114,7 @@ def build_scene(run: Run) -> Scene:
         wall_top_id=wall_ids[3], wall_back_id=wall_ids[4], wall_front_id=wall_ids[5],
         thickness=2.0 * half_thickness, internalCompaction=False, stressMask=7,
         max_vel=config["numerics"]["servo_max_velocity_m_s"],
+        stressDamping=config["numerics"]["servo_stress_damping"],
         stiffnessUpdateInterval=1, computeStressStrainInterval=1)
     geometry_functors = [Ig2_Box_Sphere_ScGeom()]
     if len(grain_ids) > 1:
@@ -122,11 +123,26 @@ def build_scene(run: Run) -> Scene:
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
         InteractionLoop(geometry_functors, [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()]),
+        *law_hooks(adapter),
         servo,
         NewtonIntegrator(damping=config["numerics"]["damping"], gravity=(0.0, 0.0, 0.0)),
     ]
     O.dt = critical_timestep(run, law, grains) * config["numerics"]["timestep_factor"]
     return Scene(run, law, grain_ids, wall_ids, half_thickness, servo, adapter, float(np.max(grains.radii_m)))
+
+
+def law_hooks(adapter: LawAdapter) -> list:
+    """The law's per-step hook, only for laws that need it: a PyRunner calling one named function.
+
+    PyRunner commands run in ``__main__``; the bound method is published there under a name that
+    nothing else uses.
+    """
+    if not adapter.needs_tangent_servo:
+        return []
+    import __main__
+
+    __main__.impose_wall_tangent_stiffness = adapter.impose_wall_tangent_stiffness
+    return [PyRunner(command="impose_wall_tangent_stiffness()", iterPeriod=1, label="law_tangent_hook")]
 
 
 def critical_timestep(run: Run, law: ContactLaw, grains: Grains) -> float:
