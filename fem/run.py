@@ -90,6 +90,9 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
                 guess = isotropic.next_approach_guess(level, stress_levels(stress_range)[level_index + 1],
                                                       radius, young, nu)
         rows.extend(range_rows)
+        if len(range_rows) < 3:
+            log(f"{run.run_id} range {range_index}: fewer than 3 levels, no exponent")
+            continue
         fit = fit_power_law([r["effective_stress_pa"] for r in range_rows], [r["bulk_modulus_pa"] for r in range_rows])
         fits.append({"range_index": range_index, "sigma_min_pa": stress_range["sigma_min_pa"],
                      "sigma_max_pa": stress_range["sigma_max_pa"], "exponent": fit.exponent,

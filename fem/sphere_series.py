@@ -96,7 +96,7 @@ def equator_displacement(force_n: float, radius_m: float, young_pa: float, poiss
 
 
 def equation_6_1(force_n: float, radius_m: float, young_pa: float, poisson: float) -> float:
-    """Paper Eq. 6.1 (Tatara), only as the comparison target; the package's version is
-    analysis.contact.lateral_extension.radial_expansion."""
-    return force_n * (1 + poisson) / (math.pi * young_pa * radius_m) * (
-        1 / (2 * math.sqrt(2)) - (1 - 2 * poisson) * (1 - 1 / math.sqrt(2)))
+    """Paper Eq. 6.1 (Tatara), the comparison target: analysis.contact.lateral_extension.radial_expansion."""
+    from analysis.contact.lateral_extension import radial_expansion
+
+    return float(radial_expansion(force_n, radius_m, young_pa, poisson))
