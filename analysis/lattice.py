@@ -179,3 +179,36 @@ def fcc_bulk_tangent_modulus(law: ContactLaw, stress_pa: float, radius_m: float)
     distance = 2.0 * radius_m - overlap
     stiffness = float(law.normal_stiffness(overlap, radius_m, radius_m))
     return 2.0 * math.sqrt(2.0) / 3.0 * (stiffness / distance + 2.0 * force / distance ** 2)
+
+
+def fcc_walled_state(law: ContactLaw, force_n: float, radius_m: float, cells: int) -> LatticeState:
+    """m^3-cell FCC in six walls if every bond carried F and every wall contact 2 sqrt2 F (the face-sphere
+    balance), i.e. ignoring the edge and corner spheres' deficit of inward bonds (3 and 2 instead of 4).
+
+    s = 2m (2R - delta)/sqrt2 + 2 (R - delta_w(2 sqrt2 F)); the force through any x-cut is the 4m(2m+1) bonds
+    crossing it times F/sqrt2, so sigma' = 2 sqrt2 m (2m + 1) F / s^2. This is the finite-size companion of
+    :func:`fcc_bulk_state` (-> it as m -> inf); the remaining DEM difference is the edge relaxation.
+    """
+    offset = _lateral_offset(law, force_n, radius_m, FCC_NORMALS)
+    overlap = float(law.overlap_from_force(force_n, radius_m, radius_m)) - 2.0 * offset
+    wall_force = 2.0 * math.sqrt(2.0) * force_n
+    # a face sphere: 8 bonds + 1 wall; its lateral extension at the wall contact, all forces as above
+    wall_offset = 0.0
+    if law.lateral_extension:
+        from analysis.contact import lateral_extension
+
+        normals = np.vstack([FCC_NORMALS[FCC_NORMALS[:, 0] >= 0], [[-1.0, 0.0, 0.0]]])
+        forces = np.append(np.full(len(normals) - 1, force_n), wall_force)
+        wall_offset = float(lateral_extension.grain_offsets(normals, forces, radius_m, law.young_pa,
+                                                            law.poisson)[-1])
+    wall_overlap = float(law.overlap_from_force(wall_force, radius_m)) - wall_offset
+    side = 2.0 * cells * (2.0 * radius_m - overlap) / math.sqrt(2.0) + 2.0 * (radius_m - wall_overlap)
+    return LatticeState(2.0 * math.sqrt(2.0) * cells * (2 * cells + 1) * force_n / side ** 2, side ** 3,
+                        force_n, overlap)
+
+
+def fcc_walled_curve(law: ContactLaw, stresses_pa: ArrayLike, radius_m: float, cells: int,
+                     probe: float) -> np.ndarray:
+    """Probe K0 [Pa] of :func:`fcc_walled_state` at each stress."""
+    return np.array([probe_bulk_modulus(fcc_walled_state, law, s, radius_m, probe, cells)
+                     for s in np.atleast_1d(stresses_pa)])

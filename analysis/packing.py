@@ -90,6 +90,9 @@ def packing_fields() -> dict[str, Field]:
         "friction_deg": Field(float, 0.0, "deg", "Inter-grain friction angle of the test (walls stay frictionless). "
                                                  "> 0 adds Mindlin tangential stiffness and free rotations.",
                               check=in_interval(0.0, 90.0)),
+        "compaction": Field(str, "growth", "-", "Random packings: compact the gas by radius growth in the fixed box "
+                                                "(then rescaled to R) or by the servo walls.",
+                            choices=("growth", "walls")),
         "unbalanced_force_tolerance": Field(float, 1.0e-4, "-", "Assemblies: equilibrium also needs YADE's "
                                                                 "unbalancedForce below this.",
                                             check=in_interval(1e-14, 1.0)),

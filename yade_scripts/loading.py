@@ -94,6 +94,7 @@ class LevelResult:
     low: Equilibrium
     high: Equilibrium
     wall_seconds: float
+    centre_record: tuple | None = None  # what ``at_centre`` returned (assemblies: packing columns, fabric)
 
     @property
     def steps(self) -> int:
@@ -114,11 +115,16 @@ class LevelResult:
         return float(stress_step / recording.log_volume_ratio(self.low.state, self.high.state))
 
 
-def probe_level(scene: Scene, target_pa: float) -> LevelResult:
-    """Equilibria at sigma'(1 - Delta), sigma', sigma'(1 + Delta), loading upward."""
+def probe_level(scene: Scene, target_pa: float, at_centre=None) -> LevelResult:
+    """Equilibria at sigma'(1 - Delta), sigma', sigma'(1 + Delta), loading upward.
+
+    ``at_centre(scene, centre)``, if given, runs at the centre equilibrium (fabric, shear probes) before
+    the upper probe; its return value is kept in ``centre_record``.
+    """
     delta = scene.run.config["loading"]["probe_relative_size"]
     started = time.perf_counter()
     low = equilibrate(scene, target_pa * (1.0 - delta))
     centre = equilibrate(scene, target_pa)
+    record = at_centre(scene, centre) if at_centre is not None else None
     high = equilibrate(scene, target_pa * (1.0 + delta))
-    return LevelResult(centre, low, high, time.perf_counter() - started)
+    return LevelResult(centre, low, high, time.perf_counter() - started, record)

@@ -95,6 +95,7 @@ class ContactSnapshot:
     wall_forces: np.ndarray  # (w,)
     wall_force_vectors: np.ndarray  # (w, 3) total force on the grain from the wall [N]
     wall_arms: np.ndarray  # (w, 3) contact point - grain centre [m]
+    wall_overlaps: np.ndarray  # (w,) penetration depth of each wall contact [m]
 
 
 def contact_snapshot(scene) -> ContactSnapshot:
@@ -102,7 +103,7 @@ def contact_snapshot(scene) -> ContactSnapshot:
     index_of = scene.grain_index
     walls = set(scene.wall_ids)
     pairs, forces, normals, branches, shears = [], [], [], [], []
-    wall_grains, wall_forces, wall_vectors, wall_arms = [], [], [], []
+    wall_grains, wall_forces, wall_vectors, wall_arms, wall_overlaps = [], [], [], [], []
     for interaction in O.interactions:
         if not interaction.isReal:
             continue
@@ -122,6 +123,7 @@ def contact_snapshot(scene) -> ContactSnapshot:
             length = arm.norm()
             face = (scene.radius_by_body[grain] - float(geom.penetrationDepth)) / length if length > 0 else 0.0
             wall_arms.append([float(arm[k]) * face for k in range(3)])
+            wall_overlaps.append(float(geom.penetrationDepth))
             continue
         pairs.append((index_of[id1], index_of[id2]))
         forces.append(fn.norm())
@@ -136,7 +138,7 @@ def contact_snapshot(scene) -> ContactSnapshot:
     return ContactSnapshot(np.array(pairs, dtype=np.intp).reshape(-1, 2), array(forces, (-1,)),
                            array(normals, (-1, 3)), array(branches, (-1, 3)), array(shears, (-1, 3)),
                            np.array(wall_grains, dtype=np.intp), array(wall_forces, (-1,)),
-                           array(wall_vectors, (-1, 3)), array(wall_arms, (-1, 3)))
+                           array(wall_vectors, (-1, 3)), array(wall_arms, (-1, 3)), array(wall_overlaps, (-1,)))
 
 
 def love_weber_stress(snapshot: ContactSnapshot, volume_m3: float, include_walls: bool = True) -> np.ndarray:
@@ -209,6 +211,15 @@ def estimated_timestep(run, radii: np.ndarray, stress_pa: float) -> float:
     return math.sqrt(mass / (6.0 * float(law.normal_stiffness(overlap, radius, radius))))
 
 
+import os
+
+# Servo and integration settings of assemblies, measured in benchmarks/packing_performance.py.
+SAFETY = float(os.environ.get("PACKING_SAFETY", 0.5))  # GlobalStiffnessTimeStepper safety coefficient
+COMPACTION_WALL_STEP = float(os.environ.get("PACKING_COMPACTION_STEP", 1e-3))  # wall travel per step / R
+LOADING_WALL_STEP = float(os.environ.get("PACKING_LOADING_STEP", 1e-4))  # same, between stress levels
+STRESS_DAMPING = float(os.environ.get("PACKING_STRESS_DAMPING", 0.25))  # TriaxialStressController.stressDamping
+
+
 def build_assembly(run):
     """Reset YADE and build a lattice or random packing in six servo walls (random ones compacted)."""
     from yade import utils
@@ -249,12 +260,17 @@ def build_assembly(run):
         wall_left_id=wall_ids[0], wall_right_id=wall_ids[1], wall_bottom_id=wall_ids[2],
         wall_top_id=wall_ids[3], wall_back_id=wall_ids[4], wall_front_id=wall_ids[5],
         thickness=2.0 * half_thickness, internalCompaction=False, stressMask=7,
-        max_vel=1.0e-3 * float(np.mean(grains.radii_m)) / dt, stiffnessUpdateInterval=1,
-        computeStressStrainInterval=1)
+        max_vel=COMPACTION_WALL_STEP * float(np.mean(grains.radii_m)) / dt, stiffnessUpdateInterval=1,
+        computeStressStrainInterval=1, stressDamping=STRESS_DAMPING)
+    if not law.is_stock_hertz:
+        servo.stressDamping = config["numerics"]["servo_stress_damping"]
     engines = _engines(run, is_lattice, frictional)
+    from yade_scripts.scene import law_hooks
+
+    engines += law_hooks(adapter)
     stepper = None
     if not is_lattice:
-        stepper = GlobalStiffnessTimeStepper(timestepSafetyCoefficient=0.8, timeStepUpdateInterval=10,
+        stepper = GlobalStiffnessTimeStepper(timestepSafetyCoefficient=SAFETY, timeStepUpdateInterval=1,
                                              densityScaling=packing["density_scaling"], defaultDt=dt, maxDt=dt,
                                              targetDt=dt)
         engines.append(stepper)
@@ -277,17 +293,209 @@ def build_assembly(run):
     if not is_lattice:
         compact(scene, packing["preparation_stress_pa"] or lowest)
         set_friction(scene, packing["friction_deg"])
+    servo.max_vel = LOADING_WALL_STEP * float(np.mean(grains.radii_m)) / O.dt
     return scene
 
 
 def compact(scene, stress_pa: float) -> None:
-    """Servo the walls from the gas to ``stress_pa`` (loose tolerance; the first level tightens it)."""
+    """Bring the makeCloud gas to a jammed packing at ``stress_pa`` (method ``packing.compaction``).
+
+    * ``walls``: the six servo walls push the gas in (slow: a frictionless packing keeps creeping denser
+      long after the walls carry the stress);
+    * ``growth``: walls fixed, all radii grow by a common factor (TriaxialStressController's
+      internalCompaction) until the mean wall stress reaches ``stress_pa``; then the whole scene (centres,
+      radii, walls) is scaled back by the inverse factor so the mean radius is the case's R again. For any
+      law whose force depends on overlap/R only through sigma-invariant ratios (Hertz, Tatara, lateral
+      extension: F/R^2 is a function of delta/R) the scaling leaves every contact stress, hence the wall
+      stress, unchanged; all interactions are re-created so YADE's kno and the law use the new radii.
+    Either way the walls then servo to ``stress_pa`` at a loose tolerance (the first level tightens it).
+    """
     import time
 
     from yade_scripts import loading
 
     started = time.perf_counter()
+    packing = scene.run.config["packing"]
+    growth_steps = 0
+    if packing["compaction"] == "growth":
+        growth_steps = grow_to_stress(scene, stress_pa)
     steps = loading.equilibrate(scene, stress_pa, tolerance=1e-2, unbalanced_tolerance=1e-2).steps
-    scene.preparation = {"compaction_steps": steps, "compaction_seconds": time.perf_counter() - started,
-                         "preparation_stress_pa": stress_pa,
-                         "preparation_friction_deg": scene.run.config["packing"]["preparation_friction_deg"]}
+    scene.preparation = {"compaction": packing["compaction"], "growth_steps": growth_steps,
+                         "compaction_steps": steps + growth_steps,
+                         "compaction_seconds": time.perf_counter() - started, "preparation_stress_pa": stress_pa,
+                         "preparation_friction_deg": packing["preparation_friction_deg"],
+                         "porosity_after_compaction": float(scene.servo.porosity)}
+
+
+def grow_to_stress(scene, stress_pa: float) -> int:
+    """Radius growth in the fixed box to ``stress_pa`` (mean wall stress), then rescale to the nominal radii."""
+    from yade import utils
+
+    from yade_scripts import loading
+
+    servo = scene.servo
+    nominal_mean = float(np.mean(scene.radii_m))
+    loading.set_servo_goal(scene, stress_pa)
+    servo.internalCompaction = True
+    servo.maxMultiplier = 1.0 + GROWTH_RATE
+    servo.finalMaxMultiplier = 1.0 + GROWTH_RATE / 10.0
+    steps = 0
+    interval = 100
+    limit = scene.run.config["numerics"]["max_steps_per_level"]
+    while steps < limit:
+        O.run(interval, True)
+        steps += interval
+        scene.adapter.update()
+        if abs(servo.meanStress / -stress_pa - 1.0) < 0.05 and utils.unbalancedForce() < 0.05:
+            break
+    else:
+        raise RuntimeError(f"radius growth did not reach {stress_pa:g} Pa in {limit} steps")
+    servo.internalCompaction = False
+    radii = np.array([O.bodies[body].shape.radius for body in scene.grain_ids])
+    scale = nominal_mean / float(np.mean(radii))
+    density = scene.run.config["material"]["density_kg_m3"]
+    for body in scene.grain_ids:
+        state = O.bodies[body].state
+        state.pos = state.pos * scale
+        state.vel = state.vel * 0.0
+        state.angVel = state.angVel * 0.0
+    thickness = scene.wall_half_thickness_m
+    for index, body in enumerate(scene.wall_ids):  # scale the inner faces, keep the wall thickness
+        axis, sign = index // 2, (-1.0 if index % 2 == 0 else 1.0)
+        state = O.bodies[body].state
+        position = list(state.pos)
+        position[axis] = sign * ((abs(position[axis]) - thickness) * scale + thickness)
+        state.pos = tuple(position)
+        state.vel = state.vel * 0.0
+    for body, radius in zip(scene.grain_ids, radii * scale):
+        b = O.bodies[body]
+        b.shape.radius = float(radius)
+        b.state.mass = density * 4.0 / 3.0 * math.pi * radius ** 3
+        b.state.inertia = (0.4 * b.state.mass * radius ** 2,) * 3
+    scene.radii_m[:] = radii * scale
+    scene.radius_by_body[scene.grain_ids] = radii * scale
+    scene.radius_m = float(np.max(radii * scale))
+    O.interactions.clear()
+    servo.updatePorosity = True
+    return steps
+
+
+GROWTH_RATE = float(os.environ.get("PACKING_GROWTH_RATE", 1e-3))  # radius multiplier - 1 per radius-control step
+
+
+# ------------------------------------------------------------------------------------------ per-level records
+
+def _move_walls(scene, displacement: list[float], steps: int = 20) -> None:
+    """Move each wall by ``displacement[index]`` along its axis over ``steps`` steps (servo must be dead)."""
+    for _ in range(steps):
+        for index, wall in enumerate(scene.wall_ids):
+            velocity = [0.0, 0.0, 0.0]
+            velocity[index // 2] = displacement[index] / (steps * O.dt)
+            O.bodies[wall].state.vel = tuple(velocity)
+        O.step()
+    for wall in scene.wall_ids:
+        O.bodies[wall].state.vel = (0.0, 0.0, 0.0)
+
+
+def _relax(scene, tolerance: float) -> int:
+    from yade import utils
+
+    numerics = scene.run.config["numerics"]
+    steps = 0
+    while steps < numerics["max_steps_per_level"]:
+        for _ in range(numerics["check_interval"]):
+            O.step()
+        steps += numerics["check_interval"]
+        law_residual = scene.adapter.update()
+        if utils.unbalancedForce() < tolerance and law_residual < numerics["residual_tolerance"]:
+            return steps
+    raise RuntimeError(f"{scene.run.run_id}: shear probe did not relax in {steps} steps")
+
+
+def shear_probe(scene) -> tuple[float, float, int]:
+    """G0 from deviatoric strain probes eps_xx = -eps_yy = +-gamma (compression positive), z walls held.
+
+    From the servo-equilibrated level the servo is switched off; x walls move in and y walls out by
+    gamma L/2 each (then the opposite), the grains relax with the walls fixed, and
+
+        G0 = Delta(sigma_xx - sigma_yy) / (2 Delta(eps_xx - eps_yy)),   eps = -ln(L / L_0) per axis,
+
+    between the two probe states. Returns (G0 [Pa], gamma, steps); the walls are put back and the servo
+    re-enabled (the next level re-equilibrates).
+    """
+    from yade_scripts import recording
+
+    gamma = scene.run.config["packing"]["shear_probe_strain"]
+    tolerance = scene.run.config["packing"]["unbalanced_force_tolerance"]
+    scene.servo.dead = True
+    base = recording.box_state(scene)
+    side0 = [float(s) for s in base.side_m]
+    states, steps = [], 0
+    current = [0.0, 0.0]
+    for sign in (1.0, -1.0):
+        target = [sign * gamma * side0[0] / 2.0, -sign * gamma * side0[1] / 2.0]  # inward travel of x, y walls
+        move = [target[0] - current[0], target[1] - current[1]]
+        _move_walls(scene, [move[0], -move[0], move[1], -move[1], 0.0, 0.0])
+        current = target
+        steps += 20 + _relax(scene, tolerance)
+        states.append(recording.box_state(scene))
+    _move_walls(scene, [-current[0], current[0], -current[1], current[1], 0.0, 0.0])
+    scene.servo.dead = False
+
+    def deviator(state):
+        stress = [float(s) for s in state.wall_stress_pa]
+        sides = [float(s) for s in state.side_m]
+        sxx, syy = (stress[0] + stress[1]) / 2.0, (stress[2] + stress[3]) / 2.0
+        exx, eyy = -math.log(sides[0] / side0[0]), -math.log(sides[1] / side0[1])
+        return sxx - syy, exx - eyy
+
+    (s_plus, e_plus), (s_minus, e_minus) = deviator(states[0]), deviator(states[1])
+    return (s_plus - s_minus) / (2.0 * (e_plus - e_minus)), gamma, steps
+
+
+def level_record(scene, centre) -> tuple[dict, dict]:
+    """Packing columns of a level row (:data:`analysis.packing.PACKING_COLUMNS`) and its fabric detail,
+    measured at the centre equilibrium of the level (``loading.probe_level``'s ``at_centre`` hook), before
+    the upper probe; then the shear probes, if asked."""
+    from analysis import effective_medium
+
+    state = centre.state
+    volume = float(state.volume_m3)
+    snapshot = contact_snapshot(scene)
+    stats = fabric(scene, snapshot, volume)
+    love = love_weber_stress(snapshot, volume)
+    love_grains = love_weber_stress(snapshot, volume, include_walls=False)
+    wall_stress = float(state.effective_stress_pa)
+    axis_stress = [float(state.wall_stress_pa[2 * a] + state.wall_stress_pa[2 * a + 1]) / 2.0 for a in range(3)]
+    law = scene.law
+    radii = scene.radii_m
+    solid_fraction = 1.0 - stats["porosity"]
+    emt = effective_medium.bulk_modulus(law, solid_fraction, stats["coordination_number"],
+                                        stats["rattler_fraction"], stats["mean_contact_force_n"], radii) \
+        if stats["mean_contact_force_n"] > 0 else float("nan")
+    # contact-by-contact affine sum over grain-grain contacts (wall contacts are boundary, not bulk)
+    pair_radius = radii[snapshot.grain_pairs]
+    overlaps = pair_radius.sum(axis=1) - np.linalg.norm(snapshot.branch, axis=1)
+    loaded = snapshot.grain_forces > 0
+    stiffness = law.normal_stiffness(np.clip(overlaps[loaded], 0.0, None), pair_radius[loaded, 0],
+                                     pair_radius[loaded, 1])
+    affine = effective_medium.affine_bulk_modulus(stiffness, np.linalg.norm(snapshot.branch[loaded], axis=1),
+                                                  volume)
+    shear, gamma = float("nan"), float("nan")
+    extra_steps = 0
+    if scene.run.config["packing"]["shear_probe"]:
+        shear, gamma, probe_steps = shear_probe(scene)
+        extra_steps += probe_steps
+    row = {**stats,
+           "mean_wall_overlap_m": float(np.mean(snapshot.wall_overlaps)) if len(snapshot.wall_overlaps) else 0.0,
+           "unbalanced_force": centre.unbalanced_force,
+           "love_weber_stress_pa": float(np.trace(love) / 3.0),
+           "love_weber_rel_diff": float(np.trace(love) / 3.0 / wall_stress - 1.0),
+           "emt_bulk_modulus_pa": float(emt), "emt_affine_bulk_modulus_pa": affine,
+           "shear_modulus_pa": shear, "shear_probe_strain": gamma,
+           "wall_stress_anisotropy": (max(axis_stress) - min(axis_stress)) / wall_stress}
+    detail = {"force_distribution": packing_schema.force_histogram(snapshot.grain_forces),
+              "wall_force_distribution": packing_schema.force_histogram(snapshot.wall_forces),
+              "love_weber_tensor_pa": love.tolist(), "love_weber_grain_contacts_only_pa": float(np.trace(love_grains) / 3),
+              "axis_wall_stress_pa": axis_stress, "extra_steps": extra_steps}
+    return row, detail

@@ -48,8 +48,13 @@ def level_row(run: Run, scene, range_index: int, level_index: int, target: float
 
     centre = result.centre
     epsilon = float(yade.math.epsilon())  # machine epsilon of this build (highPrecisionBits is storage size)
-    approach = wall_approach_m(scene, centre.state)
-    position_scale = scene.radius_m + 2.0 * scene.wall_half_thickness_m  # |wall centre coordinate|
+    if scene.is_assembly:
+        # what one grain sees at a wall: the mean wall-contact overlap (the single grain's delta for SC)
+        approach = result.centre_record[0]["mean_wall_overlap_m"]
+        position_scale = max(float(side) for side in centre.state.side_m) / 2.0 + 2.0 * scene.wall_half_thickness_m
+    else:
+        approach = wall_approach_m(scene, centre.state)
+        position_scale = scene.radius_m + 2.0 * scene.wall_half_thickness_m  # |wall centre coordinate|
     return {
         "run_id": run.run_id, "packing": run.packing_label, "law": scene.law.label,
         "poisson_ratio": run.config["material"]["poisson_ratio"],
@@ -124,22 +129,46 @@ def run_one(run: Run, results_dir: Path, progress: str) -> Path:
     if rows:
         print(f"{progress} {run.run_id}: resuming after {len(rows)} completed level(s)", flush=True)
     records.write_json_atomic(partial_csv.with_suffix(".json"), {"config_digest": digest, "run_id": run.run_id})
+    columns = list(records.LEVEL_COLUMNS)
+    at_centre = None
+    fabric_path = out_dir / f"{run.run_id}.fabric.json"
+    fabric_levels: list[dict] = []
+    if scene.is_assembly:
+        from analysis.packing import PACKING_COLUMNS
+        from yade_scripts import packing as assemblies
+
+        columns += list(PACKING_COLUMNS)
+        at_centre = assemblies.level_record
+        if rows and fabric_path.exists():
+            fabric_levels = json.loads(fabric_path.read_text()).get("levels", [])
     for position, (range_index, level_index, target) in enumerate(schedule, start=1):
         if (range_index, level_index) in done:
             continue
-        result = loading.probe_level(scene, target)
+        result = loading.probe_level(scene, target, at_centre)
         rows.append(level_row(run, scene, range_index, level_index, target, result))
+        if scene.is_assembly:
+            packing_row, detail = result.centre_record
+            rows[-1].update({key: packing_row[key] for key in PACKING_COLUMNS})
+            fabric_levels.append({"range_index": range_index, "level_index": level_index,
+                                  "sigma_target_pa": target, **packing_row, **detail})
+            records.write_json_atomic(fabric_path, {"run_id": run.run_id, "levels": fabric_levels})
         for warning in level_warnings(run, scene, rows[-1]):
             if warning not in warnings:
                 warnings.append(warning)
                 print(f"warning: {run.run_id}: {warning}", file=sys.stderr, flush=True)
-        records.write_rows_atomic(partial_csv, rows, records.LEVEL_COLUMNS)
+        records.write_rows_atomic(partial_csv, rows, columns)
         if position % 10 == 0 or position == len(schedule):
             print(f"{progress} {run.run_id}: level {position}/{len(schedule)} sigma'={target:.4g} Pa "
                   f"K0={result.bulk_modulus_pa:.5g} Pa steps={result.steps}", flush=True)
     rows.sort(key=lambda row: (row["range_index"], row["level_index"]))
     wall_seconds = time.perf_counter() - started
-    records.write_rows_atomic(final_csv, rows, records.LEVEL_COLUMNS)
+    records.write_rows_atomic(final_csv, rows, columns)
+    packing_sidecar = {}
+    if scene.is_assembly:
+        fabric_levels.sort(key=lambda level: (level["range_index"], level["level_index"]))
+        records.write_json_atomic(fabric_path, {"run_id": run.run_id, "levels": fabric_levels})
+        packing_sidecar = {"packing_preparation": scene.preparation, "n_grains": len(scene.grain_ids),
+                           "fabric_file": fabric_path.name, "packing_columns": list(PACKING_COLUMNS)}
     records.write_json_atomic(final_csv.with_suffix(".json"), {
         "kind": "dem", "run_id": run.run_id, "case_name": run.case_name, "case_file": run.source,
         "case": run.config, "law": scene.law.label, "packing": run.packing_label,
@@ -148,7 +177,7 @@ def run_one(run: Run, results_dir: Path, progress: str) -> Path:
                      "yade_precision": yade.config.highPrecisionName},
         "git": records.git_commit(), "started_utc": started_utc,
         "wall_seconds_total": wall_seconds, "steps_total": int(sum(row["steps"] for row in rows)),
-        "resumed_levels": len(done), "warnings": warnings,
+        "resumed_levels": len(done), "warnings": warnings, **packing_sidecar,
     })
     partial_csv.unlink(missing_ok=True)
     partial_csv.with_suffix(".json").unlink(missing_ok=True)
