@@ -25,4 +25,6 @@ for case_file in "${cases[@]}"; do
     | grep -v -e '^TCP python prompt' -e '^XMLRPC info provider' -e '^Welcome to Yade' -e '^Using python version' -e '^Running script'
 done
 
+# Analytic uniaxial curves (F and U(R) against strain) for the report's Figure 6.3 analogue.
+"$PYTHON" -m analysis.uniaxial_runs >/dev/null
 "$PYTHON" -m analysis.report

@@ -15,6 +15,7 @@ from analysis.reference import published_exponent  # noqa: E402
 
 def _save(figure, path: Path) -> Path:
     temporary = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    figure.tight_layout()
     figure.savefig(temporary, dpi=130, bbox_inches="tight")
     plt.close(figure)
     temporary.replace(path)
@@ -58,6 +59,34 @@ def k0_curves(results: list[tuple[pandas.DataFrame, dict]], packing: str, range_
         axis.legend(fontsize=6)
     for axis in list(axes.flat)[len(laws):]:
         axis.set_visible(False)
+    return _save(figure, path)
+
+
+def uniaxial_figure(curves: pandas.DataFrame, path: Path, poisson_ratios: tuple[float, ...] = (0.2, 0.01)) -> Path:
+    """F and U(R) against total strain for Hertz and Tatara: the analogue of Constandinou's Figure 6.3.
+
+    U(R) is Tatara's Eq. 6.1 (it is the same function of F for both laws; drawn with Tatara's F). The paper's
+    Abaqus FEM gave about twice this U(R) at nu = 0.2 and four times at nu = 0.01.
+    """
+    figure, (force_axis, expansion_axis) = plt.subplots(1, 2, figsize=(10, 3.8))
+    styles = {"hertz": "--", "tatara": "-"}
+    for nu in poisson_ratios:
+        for law in ("hertz", "tatara"):
+            part = curves[(curves.law == law) & (abs(curves.poisson_ratio - nu) < 1e-12)]
+            if part.empty:
+                continue
+            force_axis.plot(100 * part.total_strain, part.force_n, styles[law], label=f"{law}, ν = {nu:g}")
+            if law == "tatara":
+                expansion_axis.plot(100 * part.total_strain, 1e6 * part.radial_expansion_m, "-",
+                                    label=f"Tatara Eq. 6.1, ν = {nu:g}")
+    force_axis.set_xlabel("total strain 2δ/2R [%]")
+    force_axis.set_ylabel("F [N]")
+    expansion_axis.set_xlabel("total strain 2δ/2R [%]")
+    expansion_axis.set_ylabel("U(R) [µm]")
+    expansion_axis.set_title("paper's FEM: ≈2× this at ν = 0.2, ≈4× at ν = 0.01", fontsize=8)
+    for axis in (force_axis, expansion_axis):
+        axis.grid(True, lw=0.3)
+        axis.legend(fontsize=7)
     return _save(figure, path)
 
 

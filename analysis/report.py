@@ -29,8 +29,20 @@ def run_from_sidecar(sidecar: dict) -> Run:
                config=validate_config(sidecar["case"]), source=sidecar.get("case_file", ""))
 
 
+LEVEL_TABLE_KINDS = ("dem", "fem")
+PACKAGE_FEM_DIR = records.REPOSITORY_ROOT / "reference" / "fem_package"
+
+
 def load_results(results_dir: Path) -> list[tuple[pandas.DataFrame, dict]]:
-    return [records.read_run(path) for path in records.find_runs(results_dir)]
+    """Every complete level-table run (DEM, and FEM) under a directory."""
+    runs = [records.read_run(path) for path in records.find_runs(results_dir)]
+    return [(table, sidecar) for table, sidecar in runs if sidecar.get("kind", "dem") in LEVEL_TABLE_KINDS]
+
+
+def load_uniaxial(results_dir: Path) -> pandas.DataFrame:
+    """The analytic uniaxial curves (``analysis.uniaxial_runs``), all nu, one frame."""
+    tables = [records.read_run(path)[0] for path in records.find_runs(results_dir / "analytic_uniaxial")]
+    return pandas.concat(tables, ignore_index=True) if tables else pandas.DataFrame()
 
 
 def exponent_rows(table: pandas.DataFrame, sidecar: dict) -> list[dict]:
@@ -108,6 +120,60 @@ def comparison_with_published(exponents: pandas.DataFrame) -> pandas.DataFrame:
     return pandas.DataFrame(rows)
 
 
+def law_comparison(exponents: pandas.DataFrame) -> pandas.DataFrame:
+    """Single-grain n for every law (columns) at each nu and range (rows), beside the published FEM."""
+    single = exponents[exponents.packing == "single_grain"].copy()
+    if single.empty:
+        return pandas.DataFrame()
+    single["range_MPa"] = [f"{a / 1e6:g}–{b / 1e6:g}" for a, b in zip(single.sigma_min_Pa, single.sigma_max_Pa)]
+    table = single.pivot_table(index=["range_MPa", "nu"], columns="law", values="n", aggfunc="first")
+    published = [published_exponent("fem", nu, *bounds) for (label, nu), bounds in
+                 zip(table.index, [_range_bounds(single, label) for label, _ in table.index])]
+    table.insert(0, "published_FEM", [np.nan if value is None else value for value in published])
+    table = table.reset_index().sort_values(["range_MPa", "nu"], key=lambda c: c.map(_range_order) if c.name == "range_MPa" else c)
+    return table.reset_index(drop=True)
+
+
+def _range_bounds(single: pandas.DataFrame, label: str) -> tuple[float, float]:
+    row = single[single.range_MPa == label].iloc[0]
+    return float(row.sigma_min_Pa), float(row.sigma_max_Pa)
+
+
+def _range_order(label: str) -> float:
+    return float(label.split("–")[0])
+
+
+def mechanism_discussion(comparison: pandas.DataFrame) -> str:
+    """Which mechanism lifts n where: sentences built from the numbers of the law table."""
+    if comparison.empty or "hertz" not in comparison:
+        return "(no single-grain runs)"
+    lines = []
+    for label in sorted(comparison.range_MPa.unique(), key=_range_order):
+        part = comparison[comparison.range_MPa == label]
+        low, high = part.iloc[0], part.iloc[-1]
+        lines.append(f"**{label} MPa.** Hertz gives n = {low.hertz:.4f} (ν = {low.nu:g}) to {high.hertz:.4f} "
+                     f"(ν = {high.nu:g}).")
+        for law, what in (("tatara", "Tatara's finite-sphere term"),
+                          ("tatara+lateral_extension", "Tatara + lateral extension (the Poisson-corrected law)"),
+                          ("hertz+rough_power", "roughness (rough_power, σ_s = 0.25 µm)"),
+                          ("hertz+rough_gt", "roughness (Greenwood–Tripp, σ_s = 0.25 µm)"),
+                          ("tatara+rough_power+lateral_extension", "roughness + Poisson correction")):
+            if law in part:
+                lines.append(f"  {what}: n = {low[law]:.4f} to {high[law]:.4f}, i.e. "
+                             f"{low[law] - low.hertz:+.4f} / {high[law] - high.hertz:+.4f} against Hertz.")
+        if not np.isnan(low.published_FEM) and "tatara" in part:
+            shares = [(row.tatara - row.hertz) / (row.published_FEM - row.hertz) for row in (low, high)]
+            lines.append(f"  Of the FEM's rise above Hertz, Tatara's finite-sphere term alone accounts for "
+                         f"{100 * shares[0]:.0f} % (ν = {low.nu:g}) and {100 * shares[1]:.0f} % (ν = {high.nu:g}); "
+                         f"the rest is what the lateral extension has to supply.")
+        if not np.isnan(low.published_FEM) and "tatara+lateral_extension" in part:
+            lines.append(f"  Published FEM: {low.published_FEM:.4f} / {high.published_FEM:.4f}; the Poisson-corrected "
+                         f"DEM is {low['tatara+lateral_extension'] - low.published_FEM:+.4f} / "
+                         f"{high['tatara+lateral_extension'] - high.published_FEM:+.4f} from it.")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     records._atomic_write_text(path, text)  # noqa: SLF001 - the one atomic writer of the package
 
@@ -124,9 +190,14 @@ def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
     exponents[EXPONENT_COLUMNS].to_csv(buffer, index=False, float_format="%.6g")
     write_text_atomic(report_dir / "exponents.csv", buffer.getvalue())
 
-    checks = pandas.DataFrame([c for c in (analytic_check(t, s) for t, s in results) if c is not None])
+    checks = pandas.DataFrame([c for c in (analytic_check(t, s) for t, s in results
+                                             if s.get("kind", "dem") == "dem") if c is not None])
     comparison = comparison_with_published(exponents)
+    laws = law_comparison(exponents)
     figure_paths = figures.draw_all(results, report_dir)
+    uniaxial = load_uniaxial(results_dir)
+    if not uniaxial.empty:
+        figure_paths.insert(0, figures.uniaxial_figure(uniaxial, report_dir / "uniaxial_force_and_expansion.png"))
     sections = [
         "# Study report\n",
         "Generated by `python3 -m analysis.report` from the run files in `results/`; do not edit by hand.\n",
@@ -135,6 +206,12 @@ def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
         "'published_hertz' and 'published_fem' are the paper's values (`reference/`); '–' where the paper gives "
         "none.\n",
         markdown_table(comparison),
+        "\n## Single grain: n for every contact law beside the published FEM\n",
+        "One column per law (`base[+roughness][+lateral_extension]`); 'published_FEM' is Constandinou & Hanley's "
+        "Abaqus single grain (only ν = 0.01 and 0.49 are published).\n",
+        markdown_table(laws) if not laws.empty else "(no single-grain runs)",
+        "\n### Which mechanism matters where\n",
+        mechanism_discussion(laws),
         "\n## DEM against the analytic single-grain reference\n",
         "Same stress grid and probes; largest relative difference over all levels of a run, and the largest "
         "absolute difference of n over its ranges.\n",
