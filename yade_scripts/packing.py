@@ -62,11 +62,15 @@ def random_grains(packing: dict[str, Any]) -> GrainSet:
         kwargs.update(psdSizes=[2.0 * radius * d for d in psd["relative_diameters"]],
                       psdCumm=list(psd["cumulative_mass"]), distributeMass=True)
         mean_cube = (1.5 * radius) ** 3  # generous: the box only needs to hold the cloud
-    side = (count * 4.0 / 3.0 * math.pi * mean_cube / packing["initial_solid_fraction"]) ** (1.0 / 3.0)
-    cloud = pack.SpherePack()
-    placed = cloud.makeCloud((-side / 2,) * 3, (side / 2,) * 3, porosity=1.0 - packing["initial_solid_fraction"],
-                             **kwargs)
-    if placed != count:
+    solid_fraction = packing["initial_solid_fraction"]
+    for attempt in range(8):  # a small box can refuse N spheres: retry deterministically in a larger one
+        side = (count * 4.0 / 3.0 * math.pi * mean_cube / solid_fraction) ** (1.0 / 3.0)
+        cloud = pack.SpherePack()
+        placed = cloud.makeCloud((-side / 2,) * 3, (side / 2,) * 3, porosity=1.0 - solid_fraction, **kwargs)
+        if placed == count:
+            break
+        solid_fraction *= 0.85
+    else:
         raise RuntimeError(f"makeCloud placed {placed} of {count} spheres: lower packing.initial_solid_fraction")
     centres = np.array([[float(c[0]), float(c[1]), float(c[2])] for c, _ in cloud])
     radii = np.array([float(r) for _, r in cloud])

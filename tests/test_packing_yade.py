@@ -1,0 +1,114 @@
+"""Assemblies in YADE: lattices against closed forms, a small random packing, engine lists, file contract.
+
+Each run is a few seconds (2^3 SC, 63-sphere FCC, 100-sphere random packing); everything is written to tmp_path.
+"""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis import lattice, single_grain
+from analysis.cases import load_case
+from analysis.fitting import fit_power_law
+
+pytestmark = pytest.mark.yade
+SMOKE = Path(__file__).resolve().parents[1] / "cases" / "smoke"
+
+LAWS = {
+    "hertz": 'base = "hertz"',
+    "tatara+lateral_extension": 'base = "tatara"\nlateral_extension = true',
+    "hertz+rough_power": 'base = "hertz"\nroughness = "rough_power"',
+}
+
+
+def sc_case(tmp_path, law_key: str, cells: int = 2) -> Path:
+    text = (SMOKE / "packing_sc_smoke.toml").read_text()
+    text = text.replace('base = "hertz"', LAWS[law_key]).replace("lattice_cells = 2", f"lattice_cells = {cells}")
+    # custom laws: residuals at 1e-10 (the law residual is re-imposed every check)
+    if law_key != "hertz":
+        text = text.replace("1.0e-11", "1.0e-10")
+    path = tmp_path / f"sc_{law_key.replace('+', '_')}.toml"
+    path.write_text(text)
+    return path
+
+
+def only(runs: dict):
+    (value,) = runs.values()
+    return value
+
+
+@pytest.mark.parametrize("law_key", list(LAWS))
+def test_simple_cubic_equals_its_closed_form_and_the_single_grain(run_case, tmp_path, law_key):
+    case_file = sc_case(tmp_path, law_key)
+    table, sidecar = only(run_case(case_file))
+    run = load_case(case_file)[0]
+    law = run.contact_law()
+    stresses = table.sigma_target_pa.to_numpy()
+    closed = lattice.simple_cubic_curve(law, stresses, 1e-3, 2, 1e-3)
+    np.testing.assert_allclose(table.bulk_modulus_pa, closed, rtol=2e-6)
+    grain = single_grain.reference_curve(law, stresses, 1e-3, 1e-3)["bulk_modulus_pa"]
+    n_dem = fit_power_law(table.effective_stress_pa, table.bulk_modulus_pa).exponent
+    n_grain = fit_power_law(stresses, grain).exponent
+    if law.label in ("hertz", "tatara+lateral_extension"):
+        # symmetric laws: the lattice is a repeated single grain
+        np.testing.assert_allclose(table.bulk_modulus_pa, grain, rtol=2e-6)
+        assert abs(n_dem - n_grain) < 1e-6
+    else:
+        # a rough grain-grain contact is not twice a rough-on-smooth-wall contact
+        assert np.max(np.abs(table.bulk_modulus_pa / grain - 1)) > 1e-3
+    # the SC wall overlap is the single grain's approach
+    approach = single_grain.reference_curve(law, stresses, 1e-3, 1e-3)["wall_approach_m"]
+    if law.label == "hertz":
+        np.testing.assert_allclose(table.wall_approach_m, approach, rtol=1e-6)
+    assert (table.coordination_number == 6.0).all() and (table.rattler_fraction == 0).all()
+    np.testing.assert_allclose(table.wall_contact_fraction, 24 / 36, rtol=1e-12)
+    assert (table.unbalanced_force < 1e-9).all() and (np.abs(table.love_weber_rel_diff) < 1e-8).all()
+    # a lattice needs no contact detection after set-up, and no friction, rotations or gravity
+    engines = sidecar["engines"]
+    assert "InsertionSortCollider" not in engines and "GlobalStiffnessTimeStepper" not in engines
+    assert engines[:2] == ["ForceResetter", "InteractionLoop"] and engines[-2:] == ["TriaxialStressController",
+                                                                                  "NewtonIntegrator"]
+    assert sidecar["packing"] == "simple_cubic_k2_N8" and sidecar["n_grains"] == 8
+
+
+def test_fcc_against_its_closed_forms(run_case):
+    table, sidecar = only(run_case(SMOKE / "packing_fcc_smoke.toml"))
+    run = load_case(SMOKE / "packing_fcc_smoke.toml")[0]
+    law = run.contact_law()
+    stresses = table.sigma_target_pa.to_numpy()
+    walled = lattice.fcc_walled_curve(law, stresses, 1e-3, 2, 1e-3)
+    bulk = lattice.fcc_bulk_curve(law, stresses, 1e-3, 1e-3)
+    ratio = table.bulk_modulus_pa.to_numpy() / walled
+    # the edge and corner spheres (3 and 2 inward bonds instead of 4) relax non-affinely: +6 % for m = 2
+    assert np.all((ratio > 1.0) & (ratio < 1.10)) and np.ptp(ratio) < 0.01
+    assert np.all(table.bulk_modulus_pa.to_numpy() < bulk)  # the wall layers soften a small lattice
+    n_dem = fit_power_law(table.effective_stress_pa, table.bulk_modulus_pa).exponent
+    assert abs(n_dem - fit_power_law(stresses, bulk).exponent) < 3e-3
+    assert abs(n_dem - fit_power_law(stresses, walled).exponent) < 3e-3
+    assert (table.n_grains == 63).all() and (table.rattler_fraction == 0).all()
+    assert "InsertionSortCollider" not in sidecar["engines"]
+
+
+def test_small_random_packing(run_case):
+    runs = run_case(SMOKE / "packing_random_smoke.toml")
+    table, sidecar = only(runs)
+    engines = sidecar["engines"]
+    assert engines == ["ForceResetter", "InsertionSortCollider", "InteractionLoop", "GlobalStiffnessTimeStepper",
+                       "TriaxialStressController", "NewtonIntegrator"]
+    assert sidecar["packing"] == "random_mono_N100"
+    assert (table.porosity > 0.35).all() and (table.porosity < 0.55).all()
+    assert (table.coordination_number > 4.0).all() and (table.coordination_number < 7.0).all()
+    assert (table.rattler_fraction < 0.25).all()
+    assert (table.unbalanced_force < 1e-3).all() and (table.stress_residual < 1e-4).all()
+    assert (np.abs(table.love_weber_rel_diff) < 2e-3).all()
+    ratio = table.bulk_modulus_pa / table.emt_bulk_modulus_pa
+    assert (ratio > 0.2).all() and (ratio < 1.5).all()
+    assert np.all(np.diff(table.bulk_modulus_pa) > 0)
+    from analysis import records
+    from analysis.packing import PACKING_COLUMNS
+
+    # file contract: LEVEL_COLUMNS unchanged and first, the packing columns after them
+    assert list(table.columns) == list(records.LEVEL_COLUMNS) + list(PACKING_COLUMNS)
+    assert sidecar["fabric_file"] == "packing_random_smoke.fabric.json"
+    assert sidecar["packing_preparation"]["compaction"] == "growth"
