@@ -1,0 +1,277 @@
+"""Report sections for assemblies (lattices and random packings), drawn only from run files.
+
+    sections = build_packing_report(results, report_dir)   # list of markdown strings
+
+``results`` is what :func:`analysis.report.load_results` returns: (level table, sidecar) per run. Writes
+``report_dir/g0_exponents.csv`` and ``report_dir/packing_*.png``; the sections answer:
+
+* does the Poisson effect (lateral extension) change n in assemblies as much as in one grain?
+* how does roughness compare?
+* how close are assemblies to effective-medium theory (K_DEM / K_EMT against sigma')?
+* G0 and its exponent m beside K0 and n; fabric (porosity, Z, rattlers, wall contacts); size series.
+"""
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas
+
+from analysis import records
+from analysis.fitting import fit_power_law
+
+G0_COLUMNS = ["packing", "law", "nu", "sigma_min_Pa", "sigma_max_Pa", "n_levels", "m", "m_stderr", "r2",
+              "n", "G0_over_K0_at_sigma_min"]
+POISSON_LAW = "tatara+lateral_extension"
+
+
+def _markdown(frame: pandas.DataFrame, float_format: str = "{:.4f}") -> str:
+    def cell(value) -> str:
+        if isinstance(value, (float, np.floating)):
+            return "–" if np.isnan(value) else float_format.format(value)
+        return str(value)
+
+    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def _family(packing: str) -> str:
+    """'random_mono_N1000' -> 'random_mono'; 'simple_cubic_k3_N27' -> 'simple_cubic'; 'fcc_m2_N63' -> 'fcc'."""
+    if packing == "single_grain":
+        return packing
+    parts = packing.split("_")
+    keep = [p for p in parts if not (p[:1] in "kmN" and p[1:].isdigit())]
+    return "_".join(keep)
+
+
+def exponent_table(results) -> pandas.DataFrame:
+    rows = []
+    for table, sidecar in results:
+        ranges = sidecar["case"]["loading"]["ranges"]
+        for range_index, levels in table.groupby("range_index"):
+            if len(levels) < 3:
+                continue
+            stress_range = ranges[int(range_index)]
+            fit = fit_power_law(levels.effective_stress_pa, levels.bulk_modulus_pa)
+            row = {"packing": levels.packing.iloc[0], "family": _family(levels.packing.iloc[0]),
+                   "law": levels.law.iloc[0], "nu": float(levels.poisson_ratio.iloc[0]),
+                   "range": f"{stress_range['sigma_min_pa'] / 1e6:g}–{stress_range['sigma_max_pa'] / 1e6:g} MPa",
+                   "range_index": int(range_index), "n": fit.exponent, "n_stderr": fit.exponent_stderr,
+                   "n_grains": int(sidecar.get("n_grains", 1))}
+            if "emt_bulk_modulus_pa" in levels:
+                ratio = levels.bulk_modulus_pa / levels.emt_bulk_modulus_pa
+                row.update({"K/K_EMT_low": float(ratio.iloc[0]), "K/K_EMT_high": float(ratio.iloc[-1])})
+            rows.append(row)
+    return pandas.DataFrame(rows)
+
+
+def poisson_and_roughness_effects(exponents: pandas.DataFrame) -> pandas.DataFrame:
+    """Per packing family, nu and range: n(law) - n(hertz) for the Poisson-corrected and the rough laws."""
+    rows = []
+    if exponents.empty:
+        return pandas.DataFrame()
+    for (family, packing, nu, range_index), group in exponents.groupby(["family", "packing", "nu", "range_index"]):
+        by_law = dict(zip(group.law, group.n))
+        if "hertz" not in by_law:
+            continue
+        row = {"packing": packing, "nu": nu, "range": group.range.iloc[0], "n_hertz": by_law["hertz"]}
+        for law, n in sorted(by_law.items()):
+            if law != "hertz":
+                row[f"Δn {law}"] = n - by_law["hertz"]
+        rows.append(row)
+    frame = pandas.DataFrame(rows)
+    return frame.sort_values(["range", "nu", "packing"]).reset_index(drop=True) if not frame.empty else frame
+
+
+def g0_table(results) -> pandas.DataFrame:
+    rows = []
+    for table, sidecar in results:
+        if "shear_modulus_pa" not in table or not np.isfinite(table.shear_modulus_pa).any():
+            continue
+        ranges = sidecar["case"]["loading"]["ranges"]
+        for range_index, levels in table.groupby("range_index"):
+            levels = levels[np.isfinite(levels.shear_modulus_pa) & (levels.shear_modulus_pa > 0)]
+            if len(levels) < 3:
+                continue
+            stress_range = ranges[int(range_index)]
+            shear = fit_power_law(levels.effective_stress_pa, levels.shear_modulus_pa)
+            bulk = fit_power_law(levels.effective_stress_pa, levels.bulk_modulus_pa)
+            rows.append({"packing": levels.packing.iloc[0], "law": levels.law.iloc[0],
+                         "nu": float(levels.poisson_ratio.iloc[0]), "sigma_min_Pa": stress_range["sigma_min_pa"],
+                         "sigma_max_Pa": stress_range["sigma_max_pa"], "n_levels": shear.n_levels,
+                         "m": shear.exponent, "m_stderr": shear.exponent_stderr, "r2": shear.r_squared,
+                         "n": bulk.exponent,
+                         "G0_over_K0_at_sigma_min": float(levels.shear_modulus_pa.iloc[0]
+                                                          / levels.bulk_modulus_pa.iloc[0])})
+    return pandas.DataFrame(rows, columns=G0_COLUMNS)
+
+
+def fabric_table(results) -> pandas.DataFrame:
+    rows = []
+    for table, sidecar in results:
+        if "coordination_number" not in table:
+            continue
+        for label, level in (("lowest", table.loc[table.effective_stress_pa.idxmin()]),
+                             ("highest", table.loc[table.effective_stress_pa.idxmax()])):
+            rows.append({"packing": level.packing, "law": level.law, "nu": level.poisson_ratio,
+                         "level": label, "σ′ [MPa]": level.effective_stress_pa / 1e6, "porosity": level.porosity,
+                         "Z": level.coordination_number, "rattlers": level.rattler_fraction,
+                         "wall contacts": level.wall_contact_fraction, "f_max/<f>": level.max_contact_force_ratio,
+                         "cov(f)": level.contact_force_cov, "LW/σ_wall − 1": level.love_weber_rel_diff,
+                         "K/K_EMT": level.bulk_modulus_pa / level.emt_bulk_modulus_pa})
+    frame = pandas.DataFrame(rows)
+    if frame.empty:
+        return frame
+    # one row pair per packing (its first law/nu): fabric hardly depends on the law
+    first = frame.drop_duplicates(["packing", "level"])
+    return first.reset_index(drop=True)
+
+
+def size_series(results) -> pandas.DataFrame:
+    rows = []
+    for table, sidecar in results:
+        if not sidecar.get("case_name", "").startswith("packing_size_series"):
+            continue
+        first = table[table.range_index == 0]
+        fit = fit_power_law(first.effective_stress_pa, first.bulk_modulus_pa)
+        at = first.iloc[int(np.argmin(np.abs(np.log(first.effective_stress_pa / 1e6))))]
+        rows.append({"packing": table.packing.iloc[0], "N": int(sidecar.get("n_grains", 0)), "n": fit.exponent,
+                     "K0 near 1 MPa [MPa]": at.bulk_modulus_pa / 1e6, "K/K_EMT": at.bulk_modulus_pa / at.emt_bulk_modulus_pa,
+                     "wall contacts": at.wall_contact_fraction, "porosity": at.porosity})
+    frame = pandas.DataFrame(rows)
+    return frame.sort_values(["packing", "N"]).reset_index(drop=True) if not frame.empty else frame
+
+
+def _figures(results, report_dir: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    assemblies = [(t, s) for t, s in results if "emt_bulk_modulus_pa" in t]
+    if not assemblies:
+        return paths
+    figure, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    for table, sidecar in assemblies:
+        if table.law.iloc[0] != "hertz":
+            continue
+        label = f"{table.packing.iloc[0]} ν={table.poisson_ratio.iloc[0]:g}"
+        first = table[table.range_index == 0]
+        axes[0].semilogx(first.effective_stress_pa, first.bulk_modulus_pa / first.emt_bulk_modulus_pa, "o-", ms=3,
+                         label=label)
+        axes[1].semilogx(first.effective_stress_pa, first.coordination_number, "o-", ms=3, label=label)
+    axes[0].set_ylabel("K_DEM / K_EMT")
+    axes[1].set_ylabel("Z (mechanical, rattlers excluded)")
+    for axis in axes:
+        axis.set_xlabel("σ′ [Pa]")
+        axis.grid(True, which="both", lw=0.3)
+        axis.legend(fontsize=6)
+    paths.append(_save(figure, report_dir / "packing_emt_ratio.png"))
+
+    figure, axis = plt.subplots(figsize=(5, 3.8))
+    for table, sidecar in assemblies:
+        fabric_file = sidecar.get("fabric_file")
+        if not fabric_file or table.law.iloc[0] != "hertz" or not table.packing.iloc[0].startswith("random"):
+            continue
+        path = Path(sidecar.get("_csv_path", "")).with_name(fabric_file)
+        if not path.exists():  # analysis.report passes no paths: the case's own results directory
+            path = (records.REPOSITORY_ROOT / sidecar["case"]["outputs"]["directory"] / sidecar["case_name"]
+                    / fabric_file)
+        if not path.exists():
+            continue
+        levels = json.loads(path.read_text())["levels"]
+        level = levels[len(levels) // 2]
+        histogram = level["force_distribution"]
+        if not histogram["edges"]:
+            continue
+        centres = 0.5 * (np.array(histogram["edges"][1:]) + np.array(histogram["edges"][:-1]))
+        axis.semilogy(centres, np.array(histogram["density"]) + 1e-6, "-",
+                      label=f"{table.packing.iloc[0]} σ′={level['sigma_target_pa'] / 1e6:.3g} MPa")
+    axis.set_xlabel("f / <f>")
+    axis.set_ylabel("P(f / <f>)")
+    axis.grid(True, which="both", lw=0.3)
+    axis.legend(fontsize=6)
+    paths.append(_save(figure, report_dir / "packing_force_distribution.png"))
+    return paths
+
+
+def _save(figure, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    temporary = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    figure.savefig(temporary, dpi=130, bbox_inches="tight")
+    plt.close(figure)
+    temporary.replace(path)
+    return path
+
+
+def build_packing_report(results, report_dir: Path) -> list[str]:
+    """Markdown sections on assemblies; writes g0_exponents.csv and packing figures into ``report_dir``."""
+    report_dir = Path(report_dir)
+    exponents = exponent_table(results)
+    if exponents.empty or (exponents.packing == "single_grain").all():
+        return ["\n## Assemblies\n", "(no packing runs under results/: run ./run_all.sh cases/packing_*.toml)\n"]
+    g0 = g0_table(results)
+    buffer = io.StringIO()
+    g0.to_csv(buffer, index=False, float_format="%.6g")
+    records._atomic_write_text(report_dir / "g0_exponents.csv", buffer.getvalue())  # noqa: SLF001
+    effects = poisson_and_roughness_effects(exponents)
+    fabric = fabric_table(results)
+    sizes = size_series(results)
+    figures = _figures(results, report_dir)
+    columns = ["packing", "law", "nu", "range", "n", "n_stderr"] + [c for c in ("K/K_EMT_low", "K/K_EMT_high")
+                                                                      if c in exponents]
+    sections = [
+        "\n## Assemblies: stress exponents of every packing and law\n",
+        "Lattices (simple cubic, FCC) and random packings in the same six servo walls as the single grain; "
+        "σ′ is the mean wall stress, K0 the probe secant. K/K_EMT is the DEM bulk modulus over effective-medium "
+        "theory φZ(1−x_r)k_n⟨l²⟩/(24π⟨R³⟩) (`analysis/effective_medium.py`) at the lowest and highest level.\n",
+        _markdown(exponents.sort_values(["range_index", "packing", "law", "nu"])[columns]),
+        "\n### Does the Poisson effect change n in assemblies as much as in one grain? How does roughness compare?\n",
+        "Δn = n(law) − n(hertz) for the same packing, ν and stress range. For the single grain the Poisson "
+        "correction (Tatara + lateral extension) is the reference effect; a simple cubic lattice repeats it "
+        "exactly (each grain is a single grain between symmetry planes), while in FCC and random packings each "
+        "grain has 12 or ~6 contacts at other angles, so the lateral extension of one contact loads its "
+        "neighbours differently (sin²θ weighting) and the change of n is diluted or amplified accordingly.\n",
+        _markdown(effects) if not effects.empty else "(no packing has both hertz and another law)",
+        "\n### Fabric at the lowest and highest level\n",
+        "Porosity of the box, mechanical coordination number Z = (2N_gg + N_gw)/N_mech over non-rattlers "
+        "(grains with < 4 contacts removed iteratively), rattler fraction, fraction of contacts on walls, "
+        "force statistics over grain contacts, the Love–Weber stress (with the wall contacts' arms) relative to the "
+        "wall stress (an equilibrium check), and K/K_EMT.\n",
+        _markdown(fabric, "{:.4g}") if not fabric.empty else "(no fabric columns)",
+        "\n### Shear modulus G0 and its exponent m\n",
+        "From deviatoric strain probes ε_xx = −ε_yy (z walls held), `report/g0_exponents.csv`.\n",
+        _markdown(g0, "{:.4g}") if not g0.empty else "(no run with packing.shear_probe = true)",
+    ]
+    if not sizes.empty:
+        sections += ["\n### Boundary effects: size series\n",
+                     "K0 and n of the first range against N (cases/large/packing_size_series.toml).\n",
+                     _markdown(sizes, "{:.4g}")]
+    sections += ["\n### Figures\n", *[f"![{path.stem}]({path.name})\n" for path in figures]]
+    return sections
+
+
+def main() -> None:
+    import argparse
+
+    from analysis.report import load_results
+
+    parser = argparse.ArgumentParser(description="Print the packing sections of the report.")
+    parser.add_argument("--results", default=str(records.REPOSITORY_ROOT / "results"))
+    parser.add_argument("--report", default=str(records.REPOSITORY_ROOT / "report"))
+    args = parser.parse_args()
+    results = []
+    for path in records.find_runs(Path(args.results)):
+        table, sidecar = records.read_run(path)
+        sidecar["_csv_path"] = str(path)
+        results.append((table, sidecar))
+    print("\n".join(build_packing_report(results, Path(args.report))))
+
+
+if __name__ == "__main__":
+    main()
