@@ -56,6 +56,7 @@ PACKING_COLUMNS: dict[str, str] = {
     "emt_bulk_modulus_pa": "Pa",
     "emt_affine_bulk_modulus_pa": "Pa",
     "shear_modulus_pa": "Pa",
+    "emt_shear_modulus_pa": "Pa",
     "shear_probe_strain": "-",
     "wall_stress_anisotropy": "-",
 }

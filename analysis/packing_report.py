@@ -23,7 +23,7 @@ from analysis import records
 from analysis.fitting import fit_power_law
 
 G0_COLUMNS = ["packing", "law", "nu", "sigma_min_Pa", "sigma_max_Pa", "n_levels", "m", "m_stderr", "r2",
-              "n", "G0_over_K0_at_sigma_min"]
+              "n", "G0_over_K0_at_sigma_min", "G0_over_G_EMT_at_sigma_min"]
 POISSON_LAW = "tatara+lateral_extension"
 
 
@@ -105,7 +105,10 @@ def g0_table(results) -> pandas.DataFrame:
                          "m": shear.exponent, "m_stderr": shear.exponent_stderr, "r2": shear.r_squared,
                          "n": bulk.exponent,
                          "G0_over_K0_at_sigma_min": float(levels.shear_modulus_pa.iloc[0]
-                                                          / levels.bulk_modulus_pa.iloc[0])})
+                                                          / levels.bulk_modulus_pa.iloc[0]),
+                         "G0_over_G_EMT_at_sigma_min": float(levels.shear_modulus_pa.iloc[0]
+                                                             / levels.emt_shear_modulus_pa.iloc[0])
+                         if "emt_shear_modulus_pa" in levels else float("nan")})
     return pandas.DataFrame(rows, columns=G0_COLUMNS)
 
 

@@ -112,3 +112,16 @@ def test_small_random_packing(run_case):
     assert list(table.columns) == list(records.LEVEL_COLUMNS) + list(PACKING_COLUMNS)
     assert sidecar["fabric_file"] == "packing_random_smoke.fabric.json"
     assert sidecar["packing_preparation"]["compaction"] == "growth"
+
+
+def test_frictional_packing_gives_g0(run_case):
+    table, sidecar = only(run_case(SMOKE / "packing_g0_smoke.toml"))
+    assert sidecar["packing"] == "random_mono_N100_f30"
+    assert (table.shear_modulus_pa > 0).all() and np.all(np.diff(table.shear_modulus_pa) > 0)
+    ratio = table.shear_modulus_pa / table.bulk_modulus_pa
+    assert (ratio > 0.3).all() and (ratio < 1.5).all()
+    # affine theory is an upper bound for the shear modulus of a disordered packing
+    assert (table.shear_modulus_pa < table.emt_shear_modulus_pa).all()
+    m = fit_power_law(table.effective_stress_pa, table.shear_modulus_pa).exponent
+    assert 0.25 < m < 0.6
+    assert (table.shear_probe_strain == 1e-5).all()

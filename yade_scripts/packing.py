@@ -485,6 +485,10 @@ def level_record(scene, centre) -> tuple[dict, dict]:
                                      pair_radius[loaded, 1])
     affine = effective_medium.affine_bulk_modulus(stiffness, np.linalg.norm(snapshot.branch[loaded], axis=1),
                                                   volume)
+    frictional = scene.run.config["packing"]["friction_deg"] > 0
+    emt_shear = effective_medium.shear_modulus(law, solid_fraction, stats["coordination_number"],
+                                               stats["rattler_fraction"], stats["mean_contact_force_n"], radii,
+                                               frictional) if stats["mean_contact_force_n"] > 0 else float("nan")
     shear, gamma = float("nan"), float("nan")
     extra_steps = 0
     if scene.run.config["packing"]["shear_probe"]:
@@ -496,7 +500,7 @@ def level_record(scene, centre) -> tuple[dict, dict]:
            "love_weber_stress_pa": float(np.trace(love) / 3.0),
            "love_weber_rel_diff": float(np.trace(love) / 3.0 / wall_stress - 1.0),
            "emt_bulk_modulus_pa": float(emt), "emt_affine_bulk_modulus_pa": affine,
-           "shear_modulus_pa": shear, "shear_probe_strain": gamma,
+           "shear_modulus_pa": shear, "emt_shear_modulus_pa": float(emt_shear), "shear_probe_strain": gamma,
            "wall_stress_anisotropy": (max(axis_stress) - min(axis_stress)) / wall_stress}
     detail = {"force_distribution": packing_schema.force_histogram(snapshot.grain_forces),
               "wall_force_distribution": packing_schema.force_histogram(snapshot.wall_forces),
