@@ -1,0 +1,138 @@
+"""Benchmark: preparing and loading random packings (issue 4 performance targets).
+
+    nice yade -n -x benchmarks/packing_performance.py [--part prep|curve|laws|all] [--grains 1000]
+
+Parts (each appends its rows to benchmarks/results/packing_performance.csv and prints them):
+
+* ``prep``  : N spheres from makeCloud, compacted and equilibrated at 1 MPa (stress residual 1e-4,
+              unbalanced force 1e-3), for preparation variants: radius growth or servo walls, Cundall
+              damping 0.3 / 0.7, density scaling (GlobalStiffnessTimeStepper) on/off. Target: N = 1000
+              in < 30 s.
+* ``curve`` : a full K0 curve, 20 levels 0.1-100 MPa with probes, N spheres (target: N = 1000 in
+              < 10 min), default preparation.
+* ``laws``  : the same 5-level curve of an N = 200 packing for Hertz, Tatara + lateral extension and
+              Hertz + rough_power at equal tolerances: cost of the custom laws relative to plain Hertz
+              (target <= 1.5x).
+
+Timings are wall-clock seconds on the machine it runs on; the machine of the recorded results had 2
+cores shared with other jobs (load ~3-4), so they are upper bounds.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1]))
+
+from yade import O, utils  # noqa: E402
+
+from analysis.cases import expand_sweep, stress_levels  # noqa: E402
+from yade_scripts import loading, packing  # noqa: E402
+
+RESULTS = Path(sys.argv[0]).resolve().parents[1] / "benchmarks" / "results" / "packing_performance.csv"
+COLUMNS = ["part", "variant", "n_grains", "law", "levels", "steps", "seconds", "seconds_per_step_ms",
+           "porosity", "coordination", "k0_at_1mpa_pa", "status", "load_average", "when_utc"]
+
+
+def case(grains: int, law: dict | None = None, ranges=None, **packing_table) -> dict:
+    return {"case": {"name": "bench"},
+            "material": {"poisson_ratio": 0.2},
+            "packing": {"kind": "random", "n_grains": grains, "damping": 0.7, "density_scaling": False,
+                        "unbalanced_force_tolerance": 1e-3, **packing_table},
+            "law": law or {"base": "hertz"},
+            "loading": {"probe_relative_size": 1e-2,
+                        "ranges": ranges or [{"sigma_min_pa": 1e6, "sigma_max_pa": 1e7, "n_levels": 2}]},
+            "numerics": {"residual_tolerance": 1e-4, "check_interval": 50, "max_steps_per_level": 400_000}}
+
+
+def write(row: dict) -> None:
+    row = {**row, "load_average": f"{os.getloadavg()[0]:.2f}",
+           "when_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    new = not RESULTS.exists()
+    with RESULTS.open("a", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=COLUMNS, extrasaction="ignore")
+        if new:
+            writer.writeheader()
+        writer.writerow(row)
+    print(" ".join(f"{k}={row.get(k, '')}" for k in COLUMNS), flush=True)
+
+
+def prep(grains: int, variant: str, **packing_table) -> None:
+    (run,) = expand_sweep(case(grains, **packing_table))
+    started = time.perf_counter()
+    steps0 = 0
+    try:
+        scene = packing.build_assembly(run)
+        centre = loading.equilibrate(scene, 1e6)
+        status = "ok"
+        steps = scene.preparation["compaction_steps"] + centre.steps
+        porosity = float(scene.servo.porosity)
+        coordination = 2.0 * O.interactions.countReal() / grains
+    except Exception as error:  # noqa: BLE001 - a failed variant is a result too
+        status, steps, porosity, coordination = f"failed: {str(error)[:80]}", O.iter - steps0, float("nan"), float("nan")
+    seconds = time.perf_counter() - started
+    write({"part": "prep", "variant": variant, "n_grains": grains, "law": "hertz", "levels": 1, "steps": steps,
+           "seconds": f"{seconds:.1f}", "seconds_per_step_ms": f"{1e3 * seconds / max(O.iter, 1):.3f}",
+           "porosity": f"{porosity:.4f}", "coordination": f"{coordination:.3f}", "status": status})
+
+
+def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8) -> None:
+    ranges = [{"sigma_min_pa": low, "sigma_max_pa": high, "n_levels": levels}]
+    (run,) = expand_sweep(case(grains, law=law, ranges=ranges))
+    started = time.perf_counter()
+    scene = packing.build_assembly(run)
+    steps = scene.preparation["compaction_steps"]
+    k_at_1mpa = float("nan")
+    status = "ok"
+    try:
+        for target in stress_levels(ranges[0]):
+            result = loading.probe_level(scene, target)
+            steps += result.steps
+            if abs(target / 1e6 - 1) < 0.2:
+                k_at_1mpa = result.bulk_modulus_pa
+    except Exception as error:  # noqa: BLE001
+        status = f"failed: {str(error)[:80]}"
+    seconds = time.perf_counter() - started
+    write({"part": "curve" if variant.startswith("curve") else "laws", "variant": variant, "n_grains": grains,
+           "law": run.contact_law().label, "levels": levels, "steps": steps, "seconds": f"{seconds:.1f}",
+           "seconds_per_step_ms": f"{1e3 * seconds / max(O.iter, 1):.3f}", "porosity": f"{scene.servo.porosity:.4f}",
+           "coordination": f"{2.0 * O.interactions.countReal() / grains:.3f}", "k0_at_1mpa_pa": f"{k_at_1mpa:.6g}",
+           "status": status})
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--part", default="all", choices=("prep", "curve", "laws", "all"))
+    parser.add_argument("--grains", type=int, default=1000)
+    args = parser.parse_args(argv)
+    print(f"# {platform.node()} load {os.getloadavg()}", flush=True)
+    if args.part in ("prep", "all"):
+        prep(args.grains, "growth, damping 0.7", compaction="growth")
+        prep(args.grains, "walls, damping 0.7", compaction="walls")
+        prep(args.grains, "growth, damping 0.3", compaction="growth", damping=0.3)
+        prep(args.grains, "growth, damping 0.7, density scaling", compaction="growth", density_scaling=True)
+    if args.part in ("laws", "all"):
+        for law in ({"base": "hertz"}, {"base": "tatara", "lateral_extension": True},
+                    {"base": "hertz", "roughness": "rough_power"}):
+            curve(200, law, 5, "laws: N=200, 5 levels 0.1-100 MPa")
+    if args.part in ("curve", "all"):
+        curve(args.grains, {"base": "hertz"}, 20, f"curve: 20 levels 0.1-100 MPa")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        status = main(sys.argv[1:])
+    except BaseException:  # noqa: BLE001
+        import traceback
+
+        traceback.print_exc()
+        status = 1
+    sys.stdout.flush()
+    os._exit(status)
