@@ -9,21 +9,28 @@ with sin^2 = 1), taken from the linear-elastic series (fem.sphere_series) or fro
 """
 from __future__ import annotations
 
+import functools
 import math
 
 from scipy.optimize import brentq
 
 
-def approach(force_n: float, radius_m: float, young_pa: float, poisson: float, extension: str = "series") -> float:
-    from analysis.contact import tatara
+@functools.lru_cache(maxsize=64)
+def _unit_extension(radius_m: float, young_pa: float, poisson: float, extension: str) -> float:
+    """U per unit force [m/N] (U is linear in F in both linear-elastic sources)."""
     from fem import sphere_series
 
     if extension == "series":
-        lateral = sphere_series.equator_displacement(force_n, radius_m, young_pa, poisson)
-    elif extension == "eq6.1":
-        lateral = sphere_series.equation_6_1(force_n, radius_m, young_pa, poisson)
-    else:
-        lateral = 0.0
+        return sphere_series.equator_displacement(1.0, radius_m, young_pa, poisson)
+    if extension == "eq6.1":
+        return sphere_series.equation_6_1(1.0, radius_m, young_pa, poisson)
+    return 0.0
+
+
+def approach(force_n: float, radius_m: float, young_pa: float, poisson: float, extension: str = "series") -> float:
+    from analysis.contact import tatara
+
+    lateral = force_n * _unit_extension(float(radius_m), float(young_pa), float(poisson), extension)
     return float(tatara.overlap_from_force(force_n, radius_m, young_pa, poisson)) - 2.0 * lateral
 
 
