@@ -19,11 +19,17 @@ from analysis.contact import law as contact_law
 from analysis.schema import (REQUIRED, CaseError, Field, in_interval, non_negative, positive,
                              validate_section, validate_value, describe)
 
+PRESET_DIR = Path(__file__).resolve().parents[1] / "cases" / "presets"
+
 CASE_FIELDS: dict[str, Field] = {
     "name": Field(str, REQUIRED, "-", "Case name; results go to <outputs.directory>/<name>/.",
                   check=lambda v: None if v and all(c.isalnum() or c in "_-" for c in v)
                   else "must be non-empty letters, digits, '_' or '-'"),
     "description": Field(str, "", "-", "Free text: what the case is for."),
+    "preset": Field(str, "", "-", "Numerics preset from cases/presets/ (fast, default, reference): its values are "
+                                  "defaults that the case's own fields override. Empty: none.",
+                    check=lambda v: None if v == "" or (PRESET_DIR / f"{v}.toml").exists()
+                    else f"unknown preset {v!r}; allowed: {', '.join(sorted(p.stem for p in PRESET_DIR.glob('*.toml')))}"),
 }
 
 MATERIAL_FIELDS: dict[str, Field] = {
@@ -163,8 +169,27 @@ def _field_spec(path: str) -> Field:
     return sections[section][key]
 
 
+def apply_preset(raw: dict[str, Any]) -> dict[str, Any]:
+    """The case with its preset's values filled in wherever the case itself says nothing."""
+    case_table = raw.get("case", {})
+    name = case_table.get("preset", "") if isinstance(case_table, dict) else ""
+    if not name:
+        return raw
+    validate_value("case.preset", name, CASE_FIELDS["preset"])
+    with (PRESET_DIR / f"{name}.toml").open("rb") as handle:
+        preset = tomllib.load(handle)
+    merged = copy.deepcopy(raw)
+    for section, values in preset.items():
+        own = merged.get(section, {})
+        if not isinstance(own, dict):
+            raise CaseError(section, f"must be a table, got {type(own).__name__}")
+        merged[section] = {**values, **own}
+    return merged
+
+
 def expand_sweep(raw: dict[str, Any], source: str = "<memory>") -> list[Run]:
     """Validate a parsed case and expand its ``[sweep]`` into runs (Cartesian product, file order)."""
+    raw = apply_preset(raw)
     sweep = raw.get("sweep", {})
     if not isinstance(sweep, dict):
         raise CaseError("sweep", "must be a table of 'section.key' = [values]")

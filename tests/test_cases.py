@@ -7,7 +7,7 @@ from analysis.cases import CaseError, expand_sweep, load_case, stress_levels
 from analysis.schema import REQUIRED
 
 BAD_CASES = sorted((Path(__file__).parent / "bad_cases").glob("*.toml"))
-CASES = sorted((Path(__file__).parents[1] / "cases").rglob("*.toml"))
+CASES = sorted(p for p in (Path(__file__).parents[1] / "cases").rglob("*.toml") if p.parent.name != "presets")
 
 
 def expected_field(path: Path) -> str:
@@ -67,3 +67,18 @@ def test_schema_document_is_current():
 
     document = (Path(__file__).parents[1] / "docs" / "case_schema.md").read_text()
     assert document.strip() == schema_document().strip(), "regenerate: python3 -m analysis.cases --schema > docs/case_schema.md"
+
+
+def test_preset_fills_defaults_and_the_case_overrides():
+    runs = expand_sweep({"case": {"name": "x", "preset": "fast"}, "numerics": {"check_interval": 3}})
+    numerics = runs[0].config["numerics"]
+    assert numerics["residual_tolerance"] == 1e-5 and numerics["check_interval"] == 3
+    assert runs[0].config["loading"]["probe_relative_size"] == 1e-2
+    with pytest.raises(CaseError) as error:
+        expand_sweep({"case": {"name": "x", "preset": "turbo"}})
+    assert error.value.field == "case.preset"
+
+
+@pytest.mark.parametrize("preset", ["fast", "default", "reference"])
+def test_presets_are_valid(preset):
+    assert expand_sweep({"case": {"name": "x", "preset": preset}})
