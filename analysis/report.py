@@ -122,7 +122,7 @@ def comparison_with_published(exponents: pandas.DataFrame) -> pandas.DataFrame:
 
 def law_comparison(exponents: pandas.DataFrame) -> pandas.DataFrame:
     """Single-grain n for every law (columns) at each nu and range (rows), beside the published FEM."""
-    single = exponents[exponents.packing == "single_grain"].copy()
+    single = exponents[(exponents.packing == "single_grain") & ~exponents.law.str.contains("@")].copy()
     if single.empty:
         return pandas.DataFrame()
     single["range_MPa"] = [f"{a / 1e6:g}–{b / 1e6:g}" for a, b in zip(single.sigma_min_Pa, single.sigma_max_Pa)]
@@ -132,6 +132,25 @@ def law_comparison(exponents: pandas.DataFrame) -> pandas.DataFrame:
     table.insert(0, "published_FEM", [np.nan if value is None else value for value in published])
     table = table.reset_index().sort_values(["range_MPa", "nu"], key=lambda c: c.map(_range_order) if c.name == "range_MPa" else c)
     return table.reset_index(drop=True)
+
+
+def roughness_sweep(exponents: pandas.DataFrame, results: list[tuple[pandas.DataFrame, dict]]) -> pandas.DataFrame:
+    """n against rms roughness for each rough law and range (single grain), from the runs' own case tables."""
+    rows = []
+    for table, sidecar in results:
+        law = sidecar["case"]["law"]
+        if sidecar.get("kind", "dem") != "dem" or law["roughness"] == "none" or table.packing.iloc[0] != "single_grain":
+            continue
+        for row in exponent_rows(table, sidecar):
+            rows.append({"roughness": law["roughness"], "base": law["base"], "nu": row["nu"],
+                         "rms_roughness_um": law["rms_roughness_m"] * 1e6,
+                         "range_MPa": f"{row['sigma_min_Pa'] / 1e6:g}–{row['sigma_max_Pa'] / 1e6:g}", "n": row["n"]})
+    frame = pandas.DataFrame(rows)
+    if frame.empty:
+        return frame
+    frame = frame[(frame.base == "hertz") & (abs(frame.nu - 0.2) < 1e-12)]
+    return (frame.pivot_table(index="rms_roughness_um", columns=["roughness", "range_MPa"], values="n")
+            .reset_index())
 
 
 def _range_bounds(single: pandas.DataFrame, label: str) -> tuple[float, float]:
@@ -174,6 +193,15 @@ def mechanism_discussion(comparison: pandas.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def _flat_table(frame: pandas.DataFrame) -> str:
+    if frame.empty:
+        return "(no roughness sweep in results/)"
+    frame = frame.copy()
+    frame.columns = [" ".join(str(part) for part in column if part) if isinstance(column, tuple) else column
+                     for column in frame.columns]
+    return markdown_table(frame)
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     records._atomic_write_text(path, text)  # noqa: SLF001 - the one atomic writer of the package
 
@@ -210,6 +238,9 @@ def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
         "One column per law (`base[+roughness][+lateral_extension]`); 'published_FEM' is Constandinou & Hanley's "
         "Abaqus single grain (only ν = 0.01 and 0.49 are published).\n",
         markdown_table(laws) if not laws.empty else "(no single-grain runs)",
+        "\n### Roughness sweep (Hertz base, ν = 0.2)\n",
+        "n against the rms roughness σ_s of the grain surface (walls smooth); σ_s → 0 is Hertz.\n",
+        _flat_table(roughness_sweep(exponents, results)),
         "\n### Which mechanism matters where\n",
         mechanism_discussion(laws),
         "\n## DEM against the analytic single-grain reference\n",

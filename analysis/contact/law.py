@@ -22,6 +22,7 @@ from analysis.contact import hertz, linear, rough_gt, rough_power, tatara
 from analysis.schema import CaseError, Field, in_interval, positive
 
 RIGID_PLANE = np.inf
+DEFAULT_RMS_ROUGHNESS_M = rough_gt.DEFAULT_RMS_ROUGHNESS_M  # the default of law.rms_roughness_m
 
 BASE_LAWS: dict[str, ModuleType] = {"hertz": hertz, "tatara": tatara, "linear": linear}
 ROUGHNESS_LAWS: dict[str, ModuleType] = {"rough_gt": rough_gt, "rough_power": rough_power}
@@ -73,10 +74,15 @@ class ContactLaw:
 
     @property
     def label(self) -> str:
-        """Short name used in result tables, e.g. ``tatara+lateral_extension``."""
+        """Short name used in result tables, e.g. ``tatara+lateral_extension``.
+
+        A rough law with a non-default rms roughness carries it, e.g. ``hertz+rough_power@0.05um``,
+        so the rows of a roughness sweep stay apart.
+        """
         parts = [self.base]
         if self.roughness != "none":
-            parts.append(self.roughness)
+            rms = self.parameters.get("rms_roughness_m", DEFAULT_RMS_ROUGHNESS_M)
+            parts.append(self.roughness if rms == DEFAULT_RMS_ROUGHNESS_M else f"{self.roughness}@{rms * 1e6:g}um")
         if self.lateral_extension:
             parts.append("lateral_extension")
         return "+".join(parts)
