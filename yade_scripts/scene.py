@@ -4,6 +4,18 @@ Only the engines the case needs are added: no gravity, no damping unless asked, 
 blocked for frictionless grains, the sphere-sphere geometry functor only when there is more
 than one grain. The law's overlap->force kernel is never written here: wall and custom-law
 stiffnesses come from :mod:`analysis.contact` through :class:`LawAdapter`.
+
+Assemblies (``packing.kind`` other than ``single_grain``) are built by
+:func:`yade_scripts.packing.build_assembly`. Their engine lists:
+
+* lattices (simple_cubic, fcc): ForceResetter, InteractionLoop, TriaxialStressController, NewtonIntegrator.
+  No collider: the lattice bonds and wall contacts are created once, explicitly, and kept at zero force
+  by ``neverErase``; second neighbours are 0.83 R apart and cannot touch at a few per cent strain. Fixed
+  time step sqrt(m / 6 k_pair) at the highest stress (x numerics.timestep_factor).
+* random packings: + InsertionSortCollider (contacts open and close) and GlobalStiffnessTimeStepper
+  (stiffness-based step; density scaling optional, off by default: it made rattlers unstable).
+* friction > 0 only: free rotations and Coulomb friction on grain contacts (walls stay frictionless);
+  frictionless grains have rotations blocked. Never gravity.
 """
 from __future__ import annotations
 
