@@ -215,6 +215,9 @@ def _save(figure, path: Path) -> Path:
 def build_packing_report(results, report_dir: Path) -> list[str]:
     """Markdown sections on assemblies; writes g0_exponents.csv and packing figures into ``report_dir``."""
     report_dir = Path(report_dir)
+    # DEM level tables only (FEM and analytic runs have other sidecars)
+    results = [(t, s) for t, s in results if "case" in s and "packing" in t and "bulk_modulus_pa" in t
+               and s.get("kind", "dem") == "dem"]
     exponents = exponent_table(results)
     if exponents.empty or (exponents.packing == "single_grain").all():
         return ["\n## Assemblies\n", "(no packing runs under results/: run ./run_all.sh cases/packing_*.toml)\n"]
@@ -233,9 +236,11 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
         "Lattices (simple cubic, FCC) and random packings in the same six servo walls as the single grain; "
         "σ′ is the mean wall stress, K0 the probe secant. K/K_EMT is the DEM bulk modulus over effective-medium "
         "theory φZ(1−x_r)k_n⟨l²⟩/(24π⟨R³⟩) (`analysis/effective_medium.py`) at the lowest and highest level.\n",
-        _markdown(exponents.sort_values(["range_index", "packing", "law", "nu"])[columns]),
+        _markdown(exponents[exponents.packing != "single_grain"].sort_values(
+            ["range_index", "packing", "law", "nu"])[columns]),
         "\n### Does the Poisson effect change n in assemblies as much as in one grain? How does roughness compare?\n",
-        "Δn = n(law) − n(hertz) for the same packing, ν and stress range. For the single grain the Poisson "
+        "Δn = n(law) − n(hertz) for the same packing, ν and stress range (each packing on its own level grid; "
+        "the single-grain rows use the single-grain cases' grid). For the single grain the Poisson "
         "correction (Tatara + lateral extension) is the reference effect; a simple cubic lattice repeats it "
         "exactly (each grain is a single grain between symmetry planes), while in FCC and random packings each "
         "grain has 12 or ~6 contacts at other angles, so the lateral extension of one contact loads its "
