@@ -48,7 +48,9 @@ def test_make_law_passes_only_the_needed_parameters_and_dispatches():
     config = _config(base="tatara", roughness="rough_power", lateral_extension=True, rms_roughness_m=0.5e-6)
     validate_law(config)
     law = make_law(config["law"], E, NU)
-    assert law.label == "tatara+rough_power+lateral_extension" and not law.is_stock_hertz
+    # a non-default rms roughness is part of the label, so a roughness sweep keeps its rows apart
+    assert law.label == "tatara+rough_power@0.5um+lateral_extension" and not law.is_stock_hertz
+    assert make_law({**config["law"], "rms_roughness_m": 0.25e-6}, E, NU).label == "tatara+rough_power+lateral_extension"
     assert law.parameters == {"rms_roughness_m": 0.5e-6, "roughness_exponent": 2.0, "transition_alpha": 0.05}
     overlaps = np.array([1e-7, 1e-6, 1e-5])
     expected = rough_power.normal_force(overlaps, R, E, NU, R, base="tatara", rms_roughness_m=0.5e-6)
