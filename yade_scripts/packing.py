@@ -312,7 +312,8 @@ def compact(scene, stress_pa: float) -> None:
       law whose force depends on overlap/R only through sigma-invariant ratios (Hertz, Tatara, lateral
       extension: F/R^2 is a function of delta/R) the scaling leaves every contact stress, hence the wall
       stress, unchanged; all interactions are re-created so YADE's kno and the law use the new radii.
-    Either way the walls then servo to ``stress_pa`` at a loose tolerance (the first level tightens it).
+    With ``walls`` they servo to ``stress_pa`` at a loose tolerance (1e-2); after growth the first level's
+    equilibrium starts at once (a loose intermediate equilibrium only repeated the creep of the packing).
     """
     import time
 
@@ -320,10 +321,11 @@ def compact(scene, stress_pa: float) -> None:
 
     started = time.perf_counter()
     packing = scene.run.config["packing"]
-    growth_steps = 0
+    growth_steps, steps = 0, 0
     if packing["compaction"] == "growth":
-        growth_steps = grow_to_stress(scene, stress_pa)
-    steps = loading.equilibrate(scene, stress_pa, tolerance=1e-2, unbalanced_tolerance=1e-2).steps
+        growth_steps = grow_to_stress(scene, stress_pa)  # the first level's equilibrium follows directly
+    else:
+        steps = loading.equilibrate(scene, stress_pa, tolerance=1e-2, unbalanced_tolerance=1e-2).steps
     scene.preparation = {"compaction": packing["compaction"], "growth_steps": growth_steps,
                          "compaction_steps": steps + growth_steps,
                          "compaction_seconds": time.perf_counter() - started, "preparation_stress_pa": stress_pa,
