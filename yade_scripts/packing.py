@@ -269,9 +269,13 @@ def build_assembly(run):
     if not law.is_stock_hertz:
         servo.stressDamping = config["numerics"]["servo_stress_damping"]
     engines = _engines(run, is_lattice, frictional)
-    from yade_scripts.scene import law_hooks
+    if is_lattice:
+        # the law's per-step tangent hook holds interaction handles: safe only where contacts never vanish
+        # (in random packings the collider deletes contacts between law updates; the servo then sees
+        # YADE's Hertz tangent 1.5 F/un of the imposed force instead, which only changes its gain)
+        from yade_scripts.scene import law_hooks
 
-    engines += law_hooks(adapter)
+        engines += law_hooks(adapter)
     stepper = None
     if not is_lattice:
         stepper = GlobalStiffnessTimeStepper(timestepSafetyCoefficient=SAFETY, timeStepUpdateInterval=1,
