@@ -86,6 +86,37 @@ def poisson_and_roughness_effects(exponents: pandas.DataFrame) -> pandas.DataFra
     return frame.sort_values(["range", "nu", "packing"]).reset_index(drop=True) if not frame.empty else frame
 
 
+def answers(exponents: pandas.DataFrame, effects: pandas.DataFrame) -> list[str]:
+    """Short numeric answers to the three questions, computed from the tables (nu = 0.2 where available)."""
+    lines = []
+    if effects.empty:
+        return lines
+    for range_label, group in effects.groupby("range"):
+        grain = group[(group.packing == "single_grain") & (np.isclose(group.nu, 0.2))]
+        for column, name in ((f"Δn {POISSON_LAW}", "Poisson correction (Tatara + lateral extension)"),
+                             ("Δn hertz+rough_power", "roughness (rough_power)")):
+            if column not in group or grain.empty or not np.isfinite(grain[column].iloc[0]):
+                continue
+            reference = float(grain[column].iloc[0])
+            parts = []
+            for row in group[(group.packing != "single_grain") & np.isclose(group.nu, 0.2)].itertuples():
+                value = group.loc[row.Index, column]
+                if np.isfinite(value):
+                    ratio = f" ({value / reference:.2f}x)" if abs(reference) > 1e-3 else ""
+                    parts.append(f"{row.packing} {value:+.4f}{ratio}")
+            if parts:
+                lines.append(f"* {range_label}, ν = 0.2, {name}: single grain Δn = {reference:+.4f}; "
+                             + "; ".join(parts) + ".")
+    if "K/K_EMT_low" in exponents:
+        emt = exponents.dropna(subset=["K/K_EMT_low"])
+        emt = emt[(emt.law == "hertz") & (emt.range_index == 0)]
+        if not emt.empty:
+            lines.append("* K_DEM/K_EMT (Hertz, lowest → highest level of 0.1–100 MPa): " + "; ".join(
+                f"{row.packing} ν={row.nu:g}: {emt.loc[row.Index, 'K/K_EMT_low']:.2f} → "
+                f"{emt.loc[row.Index, 'K/K_EMT_high']:.2f}" for row in emt.itertuples()) + ".")
+    return lines
+
+
 def g0_table(results) -> pandas.DataFrame:
     rows = []
     for table, sidecar in results:
@@ -172,7 +203,8 @@ def _figures(results, report_dir: Path) -> list[Path]:
     for axis in axes:
         axis.set_xlabel("σ′ [Pa]")
         axis.grid(True, which="both", lw=0.3)
-        axis.legend(fontsize=6)
+        if axis.get_legend_handles_labels()[0]:
+            axis.legend(fontsize=6)
     paths.append(_save(figure, report_dir / "packing_emt_ratio.png"))
 
     figure, axis = plt.subplots(figsize=(5, 3.8))
@@ -197,7 +229,8 @@ def _figures(results, report_dir: Path) -> list[Path]:
     axis.set_xlabel("f / <f>")
     axis.set_ylabel("P(f / <f>)")
     axis.grid(True, which="both", lw=0.3)
-    axis.legend(fontsize=6)
+    if axis.get_legend_handles_labels()[0]:
+        axis.legend(fontsize=6)
     paths.append(_save(figure, report_dir / "packing_force_distribution.png"))
     return paths
 
@@ -231,7 +264,12 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
     figures = _figures(results, report_dir)
     columns = ["packing", "law", "nu", "range", "n", "n_stderr"] + [c for c in ("K/K_EMT_low", "K/K_EMT_high")
                                                                       if c in exponents]
+    summary = answers(exponents, effects)
     sections = [
+        "\n## Assemblies: answers in numbers\n",
+        "Δn = n(law) − n(hertz) in each packing, and its ratio to the single grain's Δn (same ν and range); "
+        "K_DEM/K_EMT from the tables below.\n",
+        "\n".join(summary) if summary else "(not enough runs yet)",
         "\n## Assemblies: stress exponents of every packing and law\n",
         "Lattices (simple cubic, FCC) and random packings in the same six servo walls as the single grain; "
         "σ′ is the mean wall stress, K0 the probe secant. K/K_EMT is the DEM bulk modulus over effective-medium "
