@@ -12,7 +12,8 @@ solution (analysis.single_grain):
 * delta: max |delta_DEM / delta_exact(sigma_target) - 1| over the levels;
 * K0: max |K0_DEM / K0_tangent_exact - 1| (includes the probe's own O(Delta^2) secant bias);
 * n: max over the two ranges of |n_DEM - n_true|, n_true the least-squares exponent of the exact
-  tangent K0 on 1001 levels of the range (so a coarse grid's own bias counts as error).
+  tangent K0 on 1001 levels of the range (so a coarse grid's own bias counts as error);
+* n on the run's own grid: |n_DEM - n_exact(same levels, same probes)|, the DEM's numerical error alone.
 
 Cost: simulated wall time from the sidecar (without YADE's ~1 s start-up) and DEM steps.
 Writes benchmarks/results/accuracy_cost.csv and report/accuracy_cost.md with its figures.
@@ -144,6 +145,7 @@ def measure(run, table: pandas.DataFrame, sidecar: dict, truth_cache: dict) -> d
     approach_error = np.max(np.abs(table.wall_approach_m.to_numpy() / exact["wall_approach_m"] - 1))
     modulus_error = np.max(np.abs(table.bulk_modulus_pa.to_numpy() / exact["tangent_bulk_modulus_pa"] - 1))
     exponent_error = 0.0
+    grid_error = 0.0
     for index, stress_range in enumerate(run.stress_ranges()):
         key = (law.label, law.poisson, stress_range["sigma_min_pa"], stress_range["sigma_max_pa"])
         if key not in truth_cache:
@@ -151,8 +153,11 @@ def measure(run, table: pandas.DataFrame, sidecar: dict, truth_cache: dict) -> d
         mask = (table.range_index == index).to_numpy()
         if mask.sum() >= 3:
             dem = fit_power_law(table.effective_stress_pa[mask], table.bulk_modulus_pa[mask]).exponent
+            same_grid = fit_power_law(exact["effective_stress_pa"][mask], exact["bulk_modulus_pa"][mask]).exponent
             exponent_error = max(exponent_error, abs(dem - truth_cache[key]))
+            grid_error = max(grid_error, abs(dem - same_grid))
     return {"error_delta": approach_error, "error_K0": modulus_error, "error_n": exponent_error,
+            "error_n_same_grid": grid_error,
             "wall_seconds": sidecar["wall_seconds_total"], "steps": sidecar["steps_total"],
             "levels": len(table), "warnings": len(sidecar.get("warnings", []))}
 
@@ -189,8 +194,17 @@ def _setting_value(config: dict, setting: str):
     return config[section][key]
 
 
+FRONT_EXCLUDES = {
+    # Runs that cover the same work (both study ranges at 31 levels) compete on one front; the tiny-probe runs
+    # cover 3 levels and the level-count runs a different grid, so they are shown but not on the K0 front.
+    "error_K0": {"precision_tiny_probe", "levels"},
+    "error_n": {"precision_tiny_probe"},
+}
+
+
 def pareto_front(frame: pandas.DataFrame, error: str = "error_K0") -> pandas.DataFrame:
-    """Runs that no other run beats in both error and wall time."""
+    """Runs that no other comparable run beats in both error and wall time."""
+    frame = frame[~frame.group.isin(FRONT_EXCLUDES.get(error, set()))]
     ordered = frame.sort_values("wall_seconds")
     front, best = [], np.inf
     for row in ordered.itertuples():
@@ -232,12 +246,14 @@ def write_report(frame: pandas.DataFrame, report_dir: Path, header: str) -> None
         "![Pareto front](accuracy_cost_pareto.png)\n",
     ]
     for group, part in frame.groupby("group", sort=False):
-        columns = ["value", "error_delta", "error_K0", "error_n", "wall_seconds", "steps", "warnings"]
+        columns = ["value", "error_delta", "error_K0", "error_n", "error_n_same_grid", "wall_seconds", "steps",
+                   "warnings"]
         sections += [f"## {group}\n", markdown_table(part[columns].reset_index(drop=True), "{:.3g}"), ""]
-    front = pareto_front(frame, "error_K0")
-    sections += ["## Pareto front (K0 error against wall time)\n",
-                 markdown_table(front[["group", "value", "error_K0", "error_n", "wall_seconds"]].reset_index(drop=True),
-                                "{:.3g}"), ""]
+    for error in ("error_K0", "error_n"):
+        front = pareto_front(frame, error)
+        sections += [f"## Pareto front ({error} against wall time)\n",
+                     markdown_table(front[["group", "value", "error_K0", "error_n", "error_n_same_grid",
+                                           "wall_seconds"]].reset_index(drop=True), "{:.3g}"), ""]
     write_text_atomic(report_dir / "accuracy_cost.md", "\n".join(sections) + "\n")
 
 
