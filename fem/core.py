@@ -26,6 +26,7 @@ PENALTY_FACTOR = 1.0e4
 # The penalty's kink at g = 0 is rounded over a width of this fraction of the peak penetration,
 # which keeps Newton from cycling between contact sets (see smoothed_positive_part).
 SMOOTHING_FRACTION = 0.1
+MATERIAL = "neo_hookean"  # or "linear" (small strain, for the material-model comparison only)
 VOLUME_QUADRATURE_DEGREE = 4
 CONTACT_QUADRATURE_DEGREE = 6
 NEWTON_RELATIVE_TOLERANCE = 1.0e-8  # residual norm / plate force scale (Hertz force at delta)
@@ -47,6 +48,24 @@ def neo_hookean_energy(deformation_gradient, shear_pa: float, poisson: float):
     first_invariant = ufl.tr(deformation_gradient.T * deformation_gradient)
     return (0.5 * shear_pa * (first_invariant - 3.0) - shear_pa * ufl.ln(jacobian)
             + 0.5 * lam * ufl.ln(jacobian) ** 2)
+
+
+def linear_elastic_energy(deformation_gradient, shear_pa: float, poisson: float):
+    """Small-strain Hooke energy G eps:eps + lambda/2 (tr eps)^2, eps = sym(F - I): the geometrically
+    linear comparison model (``MATERIAL = "linear"``), not the study's default."""
+    import ufl
+
+    lam = lame_lambda(shear_pa, poisson)
+    dimension = deformation_gradient.ufl_shape[0]
+    strain = ufl.sym(deformation_gradient - ufl.Identity(dimension))
+    return shear_pa * ufl.inner(strain, strain) + 0.5 * lam * ufl.tr(strain) ** 2
+
+
+def strain_energy(deformation_gradient, shear_pa: float, poisson: float):
+    """The material of the runs: MATERIAL = "neo_hookean" (default) or "linear" (comparison only)."""
+    if MATERIAL == "linear":
+        return linear_elastic_energy(deformation_gradient, shear_pa, poisson)
+    return neo_hookean_energy(deformation_gradient, shear_pa, poisson)
 
 
 def positive_part(value):

@@ -141,7 +141,7 @@ class OctantModel:
         self.poisson = poisson
         self.width = dfem.Constant(msh, PETSc.ScalarType(1e-12 * radius_m))
         overlaps = [x[i] + u[i] - self.plate for i in range(3)]
-        energy = core.neo_hookean_energy(deformation, shear_pa, poisson) * dx + sum(
+        energy = core.strain_energy(deformation, shear_pa, poisson) * dx + sum(
             penalty * core.smoothed_penalty_energy(g, self.width) * ds for g in overlaps)
         residual = ufl.derivative(energy, u, ufl.TestFunction(V))
         jacobian = ufl.derivative(residual, u, ufl.TrialFunction(V))
