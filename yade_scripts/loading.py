@@ -64,6 +64,9 @@ def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,
     interval = numerics["check_interval"]
     if scene.is_assembly and unbalanced_tolerance is None:
         unbalanced_tolerance = scene.run.config["packing"]["unbalanced_force_tolerance"]
+    law_tolerance = tolerance
+    if scene.is_assembly and scene.run.config["packing"]["law_residual_tolerance"] > 0:
+        law_tolerance = max(tolerance, scene.run.config["packing"]["law_residual_tolerance"])
     set_servo_goal(scene, target_pa)
     if not scene.is_assembly:
         scene.servo.max_vel = servo_speed_limit(scene, target_pa)
@@ -74,9 +77,15 @@ def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,
             O.step()
         steps += interval
         law_residual = scene.adapter.update()
+        if scene.is_assembly and scene.adapter.governs_all_contacts and law_residual >= law_tolerance:
+            # random packings make new contacts between law updates (they start with YADE's own kno):
+            # re-impose, take one step so the forces follow, and judge the residual after that
+            O.step()
+            steps += 1
+            law_residual = scene.adapter.update()
         state = recording.box_state(scene)
         residual = recording.stress_residual(state, target_pa)
-        if residual < tolerance and law_residual < tolerance:
+        if residual < tolerance and law_residual < law_tolerance:
             if scene.is_assembly:
                 unbalanced = float(utils.unbalancedForce())
                 if not unbalanced < unbalanced_tolerance:
