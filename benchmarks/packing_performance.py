@@ -43,7 +43,7 @@ def case(grains: int, law: dict | None = None, ranges=None, **packing_table) -> 
     return {"case": {"name": "bench"},
             "material": {"poisson_ratio": 0.2},
             "packing": {"kind": "random", "n_grains": grains, "damping": 0.7, "density_scaling": False,
-                        "unbalanced_force_tolerance": 1e-3, **packing_table},
+                        "unbalanced_force_tolerance": 1e-3, "law_residual_tolerance": 1e-2, **packing_table},
             "law": law or {"base": "hertz"},
             "loading": {"probe_relative_size": 1e-2,
                         "ranges": ranges or [{"sigma_min_pa": 1e6, "sigma_max_pa": 1e7, "n_levels": 2}]},
@@ -110,13 +110,15 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--part", default="all", choices=("prep", "curve", "laws", "all"))
     parser.add_argument("--grains", type=int, default=1000)
+    parser.add_argument("--all-variants", action="store_true", help="prep: also walls, damping 0.3, density scaling")
     args = parser.parse_args(argv)
     print(f"# {platform.node()} load {os.getloadavg()}", flush=True)
     if args.part in ("prep", "all"):
         prep(args.grains, "growth, damping 0.7", compaction="growth")
-        prep(args.grains, "walls, damping 0.7", compaction="walls")
-        prep(args.grains, "growth, damping 0.3", compaction="growth", damping=0.3)
-        prep(args.grains, "growth, damping 0.7, density scaling", compaction="growth", density_scaling=True)
+        if args.all_variants:
+            prep(args.grains, "walls, damping 0.7", compaction="walls")
+            prep(args.grains, "growth, damping 0.3", compaction="growth", damping=0.3)
+            prep(args.grains, "growth, damping 0.7, density scaling", compaction="growth", density_scaling=True)
     if args.part in ("laws", "all"):
         for law in ({"base": "hertz"}, {"base": "tatara", "lateral_extension": True},
                     {"base": "hertz", "roughness": "rough_power"}):
