@@ -125,3 +125,42 @@ def test_frictional_packing_gives_g0(run_case):
     m = fit_power_law(table.effective_stress_pa, table.shear_modulus_pa).exponent
     assert 0.25 < m < 0.6
     assert (table.shear_probe_strain == 1e-5).all()
+
+
+REPRODUCIBILITY_SCRIPT = '''
+import json, sys
+sys.path.insert(0, {root!r})
+from yade_scripts import packing
+table = {{"kind": "random", "radius_m": 1e-3, "n_grains": 300, "seed": 7, "initial_solid_fraction": 0.25,
+         "size_distribution": None, "radius_spread": 0.2}}
+out = {{}}
+for distribution in ("mono", "uniform", "graded"):
+    table["size_distribution"] = distribution
+    first, second = packing.random_grains(table), packing.random_grains(table)
+    table["seed"] = 8
+    other = packing.random_grains(table)
+    table["seed"] = 7
+    out[distribution] = {{"same": bool((first.centres_m == second.centres_m).all() and (first.radii_m == second.radii_m).all()),
+                         "differs": bool((first.centres_m != other.centres_m).any()),
+                         "count": len(first.radii_m), "mean_radius": float(first.radii_m.mean()),
+                         "min_ratio": float(first.radii_m.min() / first.radii_m.mean()),
+                         "max_ratio": float(first.radii_m.max() / first.radii_m.mean())}}
+open({out!r}, "w").write(json.dumps(out))
+import os; os._exit(0)
+'''
+
+
+def test_random_packings_are_seeded_and_reproducible(run_yade, tmp_path):
+    script = tmp_path / "reproducible.py"
+    out = tmp_path / "out.json"
+    script.write_text(REPRODUCIBILITY_SCRIPT.format(root=str(Path(__file__).resolve().parents[1]), out=str(out)))
+    run_yade(script)
+    result = json.loads(out.read_text())
+    for distribution, values in result.items():
+        assert values["same"] and values["differs"] and values["count"] == 300, distribution
+    assert result["mono"]["min_ratio"] == pytest.approx(1.0) and result["mono"]["max_ratio"] == pytest.approx(1.0)
+    # uniform within +-20 %: makeCloud's deterministic sizes span R(1 - 0.2) .. R(1 + 0.2)
+    assert 0.79 < result["uniform"]["min_ratio"] < 0.82 and 1.18 < result["uniform"]["max_ratio"] < 1.21
+    # graded: the sand-like mass grading scaled to the mean radius R
+    assert result["graded"]["mean_radius"] == pytest.approx(1e-3, rel=1e-9)
+    assert result["graded"]["min_ratio"] < 0.75 and result["graded"]["max_ratio"] > 1.25
