@@ -107,5 +107,7 @@ def read_run(csv_path: str | Path) -> tuple["pandas.DataFrame", dict[str, Any]]:
 
 
 def find_runs(results_dir: str | Path) -> list[Path]:
-    """Every run table under a results directory that has its sidecar (complete runs only)."""
-    return sorted(path for path in Path(results_dir).rglob("*.csv") if path.with_suffix(".json").exists())
+    """Every run table under a results directory that has its sidecar (complete runs only: an interrupted
+    run's ``*.partial.csv`` is not a run yet)."""
+    return sorted(path for path in Path(results_dir).rglob("*.csv")
+                  if path.with_suffix(".json").exists() and not path.name.endswith(".partial.csv"))
