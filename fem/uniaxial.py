@@ -110,21 +110,37 @@ def run_uniaxial(radius_m: float, shear_pa: float, poisson: float, strains=DEFAU
                 failure = error
         raise failure
 
+    def set_strain(strain):
+        plate.value = radius_m * (1.0 - strain)
+        width.value = core.smoothing_width(penalty, young, poisson, radius_m, strain * radius_m)
+        return _hertz_force(strain * radius_m, radius_m, young, poisson)
+
+    def advance(previous, strain, depth=0):
+        """Continuation previous -> strain from the last solution; on failure, halve the step."""
+        saved = u.x.array.copy()
+        force_scale = set_strain(strain)
+        u.x.array[:] *= strain / previous
+        try:
+            return solver.solve(force_scale, relative_tolerance)
+        except RuntimeError:
+            u.x.array[:] = saved
+            if depth >= 4:
+                raise
+            middle = 0.5 * (previous + strain)
+            first = advance(previous, middle, depth + 1)
+            second = advance(middle, strain, depth + 1)
+            second.iterations += first.iterations
+            return second
+
     previous_strain = 0.0
     for strain in strains:
-        plate.value = radius_m * (1.0 - strain)
-        force_scale = _hertz_force(strain * radius_m, radius_m, young, poisson)
-        width.value = core.smoothing_width(penalty, young, poisson, radius_m, strain * radius_m)
-        newton = None
-        if previous_strain > 0:  # continuation: scale the last solution to the new approach
-            saved = u.x.array.copy()
-            u.x.array[:] *= strain / previous_strain
+        if previous_strain > 0:
             try:
-                newton = solver.solve(force_scale, relative_tolerance)
+                newton = advance(previous_strain, strain)
             except RuntimeError:
-                u.x.array[:] = saved
-        if newton is None:
-            newton = solve_from_rest(force_scale, strain * radius_m)
+                newton = solve_from_rest(set_strain(strain), strain * radius_m)
+        else:
+            newton = solve_from_rest(set_strain(strain), strain * radius_m)
         result.strains.append(strain)
         result.forces_n.append(float(dfem.assemble_scalar(force_form)))
         result.equator_displacement_m.append(float(u.x.array.reshape(-1, 2)[equator, 0]))
@@ -228,8 +244,20 @@ def write_study(out_dir, poissons=STUDY_POISSON, strains=DEFAULT_STRAINS) -> Non
     radius, shear = STUDY_RADIUS_M, STUDY_SHEAR_PA
     for nu in poissons:
         young = 2.0 * shear * (1.0 + nu)
-        spec = uniaxial_mesh_spec(radius, min(strains), max(strains), STUDY_ELEMENTS_PER_CONTACT_RADIUS)
-        result = run_uniaxial(radius, shear, nu, strains, spec)
+        result = None
+        # If Newton fails from rest at the smallest strain (seen at nu = 0.49: an inverted element
+        # under the first step on the finest contact mesh), start at 0.5 % strain instead.
+        for first in (min(strains), 0.005):
+            run_strains = [s for s in strains if s >= first - 1e-12]
+            spec = uniaxial_mesh_spec(radius, first, max(strains), STUDY_ELEMENTS_PER_CONTACT_RADIUS)
+            try:
+                result = run_uniaxial(radius, shear, nu, run_strains, spec)
+                break
+            except RuntimeError as error:
+                print(f"uniaxial nu={nu} from strain {first}: {error}", flush=True)
+        if result is None:
+            continue
+        print(f"uniaxial nu={nu}: F(5 %) = {result.forces_n[-1]:.6g} N, {result.seconds:.1f} s", flush=True)
         meshes.append({"poisson_ratio": nu, **result.mesh, "seconds": result.seconds})
         series_unit = sphere_series.equator_displacement(1.0, radius, young, nu)
         for strain, force, disp, its, res in zip(result.strains, result.forces_n, result.equator_displacement_m,
