@@ -417,7 +417,8 @@ def _relax(scene, tolerance: float) -> int:
             O.step()
         steps += numerics["check_interval"]
         law_residual = scene.adapter.update()
-        if utils.unbalancedForce() < tolerance and law_residual < numerics["residual_tolerance"]:
+        law_tolerance = max(numerics["residual_tolerance"], scene.run.config["packing"]["law_residual_tolerance"])
+        if utils.unbalancedForce() < tolerance and law_residual < law_tolerance:
             return steps
     raise RuntimeError(f"{scene.run.run_id}: shear probe did not relax in {steps} steps")
 
