@@ -417,6 +417,10 @@ def _relax(scene, tolerance: float) -> int:
             O.step()
         steps += numerics["check_interval"]
         law_residual = scene.adapter.update()
+        if scene.adapter.governs_all_contacts:  # new contacts start with YADE's Hertz: re-impose, step, judge
+            O.step()
+            steps += 1
+            law_residual = scene.adapter.update()
         law_tolerance = max(numerics["residual_tolerance"], scene.run.config["packing"]["law_residual_tolerance"])
         if utils.unbalancedForce() < tolerance and law_residual < law_tolerance:
             return steps
