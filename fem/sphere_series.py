@@ -41,6 +41,22 @@ def _mode_response(n: int, shear: float, lam: float) -> float:
     return alpha * n + beta * (n + c)
 
 
+def _mode_responses(degrees: np.ndarray, shear: float, lam: float) -> np.ndarray:
+    """Vectorised :func:`_mode_response` (Cramer's rule on the same 2 x 2 system)."""
+    n = np.asarray(degrees, dtype=float)
+    out = np.empty_like(n)
+    zero = n == 0
+    out[zero] = 1.0 / (3.0 * lam + 2.0 * shear)
+    m = n[~zero]
+    c = -(shear * (4 * m + 2) + 2 * m * (lam + shear)) / (2 * shear + (lam + shear) * (m + 3))
+    a11, a12 = 2 * shear * (m - 1), shear * (2 * m + c)
+    a21, a22 = 2 * shear * m * (m - 1), lam * (2 * m + c * (m + 3)) + 2 * shear * (m + c) * (m + 1)
+    determinant = a11 * a22 - a12 * a21
+    alpha, beta = -a12 / determinant, a11 / determinant
+    out[~zero] = alpha * m + beta * (m + c)
+    return out
+
+
 def _hertz_coefficients(n_max: int, contact_half_angle: float) -> np.ndarray:
     """A_n of sigma_rr for unit total force at each pole, Hertzian p ~ sqrt(1 - (rho/a)^2), R = 1.
 
@@ -57,9 +73,13 @@ def _hertz_coefficients(n_max: int, contact_half_angle: float) -> np.ndarray:
     pressure = shape / axial
     coefficients = np.zeros(n_max + 1)
     mu = np.cos(psi)
-    for n in range(0, n_max + 1, 2):
-        # both caps: P_n(-mu) = P_n(mu) for even n; sigma_rr = -p
-        coefficients[n] = -(2 * n + 1) / 2.0 * 2.0 * np.sum(w * pressure * eval_legendre(n, mu) * np.sin(psi))
+    weight = w * pressure * np.sin(psi)
+    previous, current = np.ones_like(mu), mu.copy()  # P_0, P_1 (three-term recurrence for all n)
+    coefficients[0] = -0.5 * 2.0 * np.sum(weight)
+    for n in range(1, n_max):
+        previous, current = current, ((2 * n + 1) * mu * current - n * previous) / (n + 1)
+        if (n + 1) % 2 == 0:  # both caps: P_n(-mu) = P_n(mu) for even n; sigma_rr = -p
+            coefficients[n + 1] = -(2 * (n + 1) + 1) / 2.0 * 2.0 * np.sum(weight * current)
     return coefficients
 
 
@@ -87,8 +107,8 @@ def equator_displacement(force_n: float, radius_m: float, young_pa: float, poiss
     else:
         n_max = n_max or 4000
         coefficients = np.array([-(2 * n + 1) / (2 * math.pi) if n % 2 == 0 else 0.0 for n in range(n_max + 1)])
-    terms = [coefficients[n] * _mode_response(n, shear, lam) * eval_legendre(n, 0.0)
-             for n in range(0, n_max + 1, 2)]
+    degrees = np.arange(0, n_max + 1, 2)
+    terms = coefficients[degrees] * _mode_responses(degrees, shear, lam) * eval_legendre(degrees, 0.0)
     partial = np.cumsum(terms)
     value = _smoothed_sum(partial) if contact_radius_m <= 0 else float(partial[-1])
     # unit force and R = 1 scale: sigma ~ F / R^2, u ~ sigma R / G-scale -> F / R
