@@ -20,10 +20,16 @@ YOUNG = 2.0 * SHEAR * (1.0 + NU)
 
 
 @pytest.fixture(scope="module")
-def level(tmp_path_factory):
+def fem_cache(tmp_path_factory):
+    # the form cache goes to tmp; dolfinx reads XDG_CACHE_HOME when first imported, so set it first
+    if "dolfinx" not in __import__("sys").modules:
+        os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
     pytest.importorskip("dolfinx")
     pytest.importorskip("gmsh")
-    os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
+
+
+@pytest.fixture(scope="module")
+def level(fem_cache):
     from fem import isotropic
 
     return isotropic.run_level(RADIUS, SHEAR, NU, TARGET, elements_per_contact_radius=3.0)
@@ -55,9 +61,8 @@ def test_octant_symmetry_and_stress_definition(level):
     assert abs(level.effective_stress_pa / TARGET - 1.0) < 0.1  # the Hertz aim lands near the target
 
 
-def test_tangent_matches_secant_probe(tmp_path_factory):
+def test_tangent_matches_secant_probe(fem_cache):
     # The exact tangent of the discrete problem vs two displacement probes delta(1 -+ 1 %).
-    pytest.importorskip("dolfinx")
     from fem import isotropic
 
     tangent = isotropic.run_level(RADIUS, SHEAR, NU, 1.0e7, elements_per_contact_radius=3.0)

@@ -47,8 +47,11 @@ def test_series_is_about_2x_and_4x_eq_6_1():
 
 
 def test_linear_traction_fem_matches_series(tmp_path):
+    import sys
+
+    if "dolfinx" not in sys.modules:  # dolfinx reads XDG_CACHE_HOME when first imported
+        os.environ["XDG_CACHE_HOME"] = str(tmp_path / "cache")
     pytest.importorskip("dolfinx")
-    os.environ["XDG_CACHE_HOME"] = str(tmp_path / "cache")
     from fem import sphere_series, uniaxial
 
     nu, a = 0.2, 0.1 * RADIUS

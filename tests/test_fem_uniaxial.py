@@ -14,9 +14,11 @@ YOUNG = 2.0 * SHEAR * (1.0 + NU)
 
 @pytest.fixture(scope="module")
 def coarse_run(tmp_path_factory):
+    # the form cache goes to tmp; dolfinx reads XDG_CACHE_HOME when first imported, so set it first
+    if "dolfinx" not in __import__("sys").modules:
+        os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
     pytest.importorskip("dolfinx")
     pytest.importorskip("gmsh")
-    os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))  # form cache in tmp only
     from fem import uniaxial
 
     spec = uniaxial.uniaxial_mesh_spec(RADIUS, 0.01, 0.05, elements_per_contact_radius=3.0)
