@@ -56,9 +56,18 @@ def dem_series(out: io.StringIO, results: Path) -> None:
             first = table[table.range_index == 0]
             fit = fit_power_law(first.effective_stress_pa, first.bulk_modulus_pa)
             at = first.iloc[int(np.argmin(np.abs(np.log(first.effective_stress_pa / 1e6))))]
+            closed = ""
+            if sidecar["case"]["packing"]["kind"] == "fcc":
+                nu = sidecar["case"]["material"]["poisson_ratio"]
+                law = make_law(sidecar["case"]["law"], 2 * sidecar["case"]["material"]["shear_modulus_pa"] * (1 + nu), nu)
+                cells = sidecar["case"]["packing"]["lattice_cells"]
+                probe = sidecar["case"]["loading"]["probe_relative_size"]
+                walled = lattice.fcc_walled_curve(law, [at.sigma_target_pa], 1e-3, cells, probe)[0]
+                bulk = lattice.fcc_bulk_curve(law, [at.sigma_target_pa], 1e-3, probe)[0]
+                closed = f"  K/K_walled={at.bulk_modulus_pa / walled:.4f} K/K_bulk={at.bulk_modulus_pa / bulk:.4f}"
             rows.append((int(sidecar.get("n_grains", 0)), table.packing.iloc[0], fit.exponent, fit.exponent_stderr,
                          at.bulk_modulus_pa, at.bulk_modulus_pa / at.emt_bulk_modulus_pa, at.wall_contact_fraction,
-                         at.porosity, at.coordination_number, float(sidecar.get("wall_seconds_total", 0))))
+                         at.porosity, at.coordination_number, float(sidecar.get("wall_seconds_total", 0)), closed))
         out.write(f"\nDEM {case}: " + ("(no runs: nice ./run_all.sh cases/large/" + case + ".toml)\n" if not rows
                                        else "\n"))
         if rows:
@@ -66,7 +75,7 @@ def dem_series(out: io.StringIO, results: Path) -> None:
                       f"{'wall frac':>9} {'porosity':>8} {'Z':>6} {'seconds':>8}\n")
             for row in sorted(rows):
                 out.write(f"{row[0]:>6} {row[1]:>26} {row[2]:>7.4f} {row[3]:>6.4f} {row[4]:>14.5g} {row[5]:>8.4f} "
-                          f"{row[6]:>9.4f} {row[7]:>8.4f} {row[8]:>6.3f} {row[9]:>8.0f}\n")
+                          f"{row[6]:>9.4f} {row[7]:>8.4f} {row[8]:>6.3f} {row[9]:>8.0f}{row[10]}\n")
 
 
 def main() -> None:
