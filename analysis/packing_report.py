@@ -25,6 +25,7 @@ from analysis.fitting import fit_power_law
 G0_COLUMNS = ["packing", "law", "nu", "sigma_min_Pa", "sigma_max_Pa", "n_levels", "m", "m_stderr", "r2",
               "n", "G0_over_K0_at_sigma_min", "G0_over_G_EMT_at_sigma_min"]
 POISSON_LAW = "tatara+lateral_extension"
+REARRANGEMENT_RATIO = 0.3  # K_DEM / K_EMT below this: the packing rearranged during the probe
 
 
 def _markdown(frame: pandas.DataFrame, float_format: str = "{:.4f}") -> str:
@@ -55,8 +56,17 @@ def exponent_table(results) -> pandas.DataFrame:
             if len(levels) < 3:
                 continue
             stress_range = ranges[int(range_index)]
+            rearranged = 0
+            if "emt_bulk_modulus_pa" in levels:
+                # a frictionless packing near jamming can rearrange between its probes (an irreversible jump of
+                # the volume): K collapses to a few % of EMT. Such levels are not elastic moduli: left out of n.
+                jumped = (levels.bulk_modulus_pa / levels.emt_bulk_modulus_pa < REARRANGEMENT_RATIO).to_numpy()
+                rearranged = int(jumped.sum())
+                if rearranged and len(levels) - rearranged >= 3:
+                    levels = levels[~jumped]
             fit = fit_power_law(levels.effective_stress_pa, levels.bulk_modulus_pa)
             row = {"packing": levels.packing.iloc[0], "family": _family(levels.packing.iloc[0]),
+                   "rearranged_levels": rearranged,
                    "law": levels.law.iloc[0], "nu": float(levels.poisson_ratio.iloc[0]),
                    "range": f"{stress_range['sigma_min_pa'] / 1e6:g}–{stress_range['sigma_max_pa'] / 1e6:g} MPa",
                    "range_index": int(range_index), "n": fit.exponent, "n_stderr": fit.exponent_stderr,
@@ -262,8 +272,8 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
     fabric = fabric_table(results)
     sizes = size_series(results)
     figures = _figures(results, report_dir)
-    columns = ["packing", "law", "nu", "range", "n", "n_stderr"] + [c for c in ("K/K_EMT_low", "K/K_EMT_high")
-                                                                      if c in exponents]
+    columns = ["packing", "law", "nu", "range", "n", "n_stderr", "rearranged_levels"] + [
+        c for c in ("K/K_EMT_low", "K/K_EMT_high") if c in exponents]
     summary = answers(exponents, effects)
     sections = [
         "\n## Assemblies: answers in numbers\n",
@@ -273,7 +283,10 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
         "\n## Assemblies: stress exponents of every packing and law\n",
         "Lattices (simple cubic, FCC) and random packings in the same six servo walls as the single grain; "
         "σ′ is the mean wall stress, K0 the probe secant. K/K_EMT is the DEM bulk modulus over effective-medium "
-        "theory φZ(1−x_r)k_n⟨l²⟩/(24π⟨R³⟩) (`analysis/effective_medium.py`) at the lowest and highest level.\n",
+        "theory φZ(1−x_r)k_n⟨l²⟩/(24π⟨R³⟩) (`analysis/effective_medium.py`) at the lowest and highest level. "
+        "'rearranged_levels': levels where K_DEM/K_EMT < 0.3 — the frictionless packing rearranged between its "
+        "probes (the volume jumped irreversibly), so the secant is no elastic modulus; they are left out of n here "
+        "(report/exponents.csv keeps every level).\n",
         _markdown(exponents[exponents.packing != "single_grain"].sort_values(
             ["range_index", "packing", "law", "nu"])[columns]),
         "\n### Does the Poisson effect change n in assemblies as much as in one grain? How does roughness compare?\n",
