@@ -83,7 +83,7 @@ def poisson_and_roughness_effects(exponents: pandas.DataFrame) -> pandas.DataFra
     rows = []
     if exponents.empty:
         return pandas.DataFrame()
-    for (family, packing, nu, range_index), group in exponents.groupby(["family", "packing", "nu", "range_index"]):
+    for (family, packing, nu, _), group in exponents.groupby(["family", "packing", "nu", "range"]):
         by_law = dict(zip(group.law, group.n))
         if "hertz" not in by_law:
             continue
