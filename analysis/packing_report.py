@@ -105,9 +105,10 @@ def answers(exponents: pandas.DataFrame, effects: pandas.DataFrame) -> list[str]
         grain = group[(group.packing == "single_grain") & (np.isclose(group.nu, 0.2))]
         for column, name in ((f"Δn {POISSON_LAW}", "Poisson correction (Tatara + lateral extension)"),
                              ("Δn hertz+rough_power", "roughness (rough_power)")):
-            if column not in group or grain.empty or not np.isfinite(grain[column].iloc[0]):
+            values = grain[column].dropna() if column in group else grain.iloc[0:0]
+            if values.empty:
                 continue
-            reference = float(grain[column].iloc[0])
+            reference = float(values.iloc[0])
             parts = []
             for row in group[(group.packing != "single_grain") & np.isclose(group.nu, 0.2)].itertuples():
                 value = group.loc[row.Index, column]
