@@ -48,6 +48,25 @@ def _family(packing: str) -> str:
     return "_".join(keep)
 
 
+def _grain_exponent(sidecar: dict, levels: pandas.DataFrame, hertz: bool = False) -> float:
+    """n of the analytic single grain (analysis.single_grain) with the run's law (or Hertz), nu, probe, R, on
+    the run's own stress levels: the single-grain reference of a packing row on the same grid."""
+    try:
+        from analysis import single_grain
+        from analysis.contact.law import make_law
+
+        case = sidecar["case"]
+        nu = case["material"]["poisson_ratio"]
+        table = {"base": "hertz", "lateral_extension": False, "roughness": "none"} if hertz else case["law"]
+        law = make_law(table, 2.0 * case["material"]["shear_modulus_pa"] * (1.0 + nu), nu)
+        stresses = levels.sigma_target_pa.to_numpy()
+        curve = single_grain.reference_curve(law, stresses, case["packing"]["radius_m"],
+                                             case["loading"]["probe_relative_size"])
+        return fit_power_law(curve["effective_stress_pa"], curve["bulk_modulus_pa"]).exponent
+    except Exception:  # noqa: BLE001 - a reference that cannot be computed is left out
+        return float("nan")
+
+
 def exponent_table(results) -> pandas.DataFrame:
     rows = []
     for table, sidecar in results:
@@ -66,7 +85,8 @@ def exponent_table(results) -> pandas.DataFrame:
                     levels = levels[~jumped]
             fit = fit_power_law(levels.effective_stress_pa, levels.bulk_modulus_pa)
             row = {"packing": levels.packing.iloc[0], "family": _family(levels.packing.iloc[0]),
-                   "rearranged_levels": rearranged,
+                   "rearranged_levels": rearranged, "grain_n": _grain_exponent(sidecar, levels),
+                   "grain_n_hertz": _grain_exponent(sidecar, levels, hertz=True),
                    "law": levels.law.iloc[0], "nu": float(levels.poisson_ratio.iloc[0]),
                    "range": f"{stress_range['sigma_min_pa'] / 1e6:g}–{stress_range['sigma_max_pa'] / 1e6:g} MPa",
                    "range_index": int(range_index), "n": fit.exponent, "n_stderr": fit.exponent_stderr,
@@ -88,9 +108,12 @@ def poisson_and_roughness_effects(exponents: pandas.DataFrame) -> pandas.DataFra
         if "hertz" not in by_law:
             continue
         row = {"packing": packing, "nu": nu, "range": group.range.iloc[0], "n_hertz": by_law["hertz"]}
+        grain = dict(zip(group.law, group.grain_n - group.grain_n_hertz))
         for law, n in sorted(by_law.items()):
             if law != "hertz":
                 row[f"Δn {law}"] = n - by_law["hertz"]
+                if packing != "single_grain":
+                    row[f"grain Δn {law}"] = grain.get(law, float("nan"))
         rows.append(row)
     frame = pandas.DataFrame(rows)
     return frame.sort_values(["range", "nu", "packing"]).reset_index(drop=True) if not frame.empty else frame
@@ -102,22 +125,20 @@ def answers(exponents: pandas.DataFrame, effects: pandas.DataFrame) -> list[str]
     if effects.empty:
         return lines
     for range_label, group in effects.groupby("range"):
-        grain = group[(group.packing == "single_grain") & (np.isclose(group.nu, 0.2))]
         for column, name in ((f"Δn {POISSON_LAW}", "Poisson correction (Tatara + lateral extension)"),
                              ("Δn hertz+rough_power", "roughness (rough_power)")):
-            values = grain[column].dropna() if column in group else grain.iloc[0:0]
-            if values.empty:
+            if column not in group:
                 continue
-            reference = float(values.iloc[0])
             parts = []
             for row in group[(group.packing != "single_grain") & np.isclose(group.nu, 0.2)].itertuples():
                 value = group.loc[row.Index, column]
+                reference = group.loc[row.Index, "grain " + column] if "grain " + column in group else np.nan
                 if np.isfinite(value):
-                    ratio = f" ({value / reference:.2f}x)" if abs(reference) > 1e-3 else ""
-                    parts.append(f"{row.packing} {value:+.4f}{ratio}")
+                    ratio = f", {value / reference:.2f}x" if np.isfinite(reference) and abs(reference) > 1e-3 else ""
+                    parts.append(f"{row.packing} {value:+.4f} (single grain on the same levels {reference:+.4f}"
+                                 f"{ratio})")
             if parts:
-                lines.append(f"* {range_label}, ν = 0.2, {name}: single grain Δn = {reference:+.4f}; "
-                             + "; ".join(parts) + ".")
+                lines.append(f"* {range_label}, ν = 0.2, {name}: " + "; ".join(parts) + ".")
     if "K/K_EMT_low" in exponents:
         emt = exponents.dropna(subset=["K/K_EMT_low"])
         emt = emt[(emt.law == "hertz") & (emt.range_index == 0)]
@@ -278,7 +299,8 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
     summary = answers(exponents, effects)
     sections = [
         "\n## Assemblies: answers in numbers\n",
-        "Δn = n(law) − n(hertz) in each packing, and its ratio to the single grain's Δn (same ν and range); "
+        "Δn = n(law) − n(hertz) in each packing, beside the analytic single grain's Δn on the same stress levels "
+        "(same law, ν, probe) and their ratio; "
         "K_DEM/K_EMT from the tables below.\n",
         "\n".join(summary) if summary else "(not enough runs yet)",
         "\n## Assemblies: stress exponents of every packing and law\n",
