@@ -21,22 +21,12 @@ import pandas
 
 from analysis import records
 from analysis.fitting import fit_power_law
+from analysis.tables import markdown_table
 
 G0_COLUMNS = ["packing", "law", "nu", "sigma_min_Pa", "sigma_max_Pa", "n_levels", "m", "m_stderr", "r2",
               "n", "G0_over_K0_at_sigma_min", "G0_over_G_EMT_at_sigma_min"]
 POISSON_LAW = "tatara+lateral_extension"
 REARRANGEMENT_RATIO = 0.3  # K_DEM / K_EMT below this: the packing rearranged during the probe
-
-
-def _markdown(frame: pandas.DataFrame, float_format: str = "{:.4f}") -> str:
-    def cell(value) -> str:
-        if isinstance(value, (float, np.floating)):
-            return "–" if np.isnan(value) else float_format.format(value)
-        return str(value)
-
-    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join(lines)
 
 
 def _family(packing: str) -> str:
@@ -310,7 +300,7 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
         "'rearranged_levels': levels where K_DEM/K_EMT < 0.3 — the frictionless packing rearranged between its "
         "probes (the volume jumped irreversibly), so the secant is no elastic modulus; they are left out of n here "
         "(report/exponents.csv keeps every level).\n",
-        _markdown(exponents[exponents.packing != "single_grain"].sort_values(
+        markdown_table(exponents[exponents.packing != "single_grain"].sort_values(
             ["range_index", "packing", "law", "nu"])[columns]),
         "\n### Does the Poisson effect change n in assemblies as much as in one grain? How does roughness compare?\n",
         "Δn = n(law) − n(hertz) for the same packing, ν and stress range (each packing on its own level grid; "
@@ -319,21 +309,21 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
         "exactly (each grain is a single grain between symmetry planes), while in FCC and random packings each "
         "grain has 12 or ~6 contacts at other angles, so the lateral extension of one contact loads its "
         "neighbours differently (sin²θ weighting) and the change of n is diluted or amplified accordingly.\n",
-        _markdown(effects) if not effects.empty else "(no packing has both hertz and another law)",
+        markdown_table(effects) if not effects.empty else "(no packing has both hertz and another law)",
         "\n### Fabric at the lowest and highest level\n",
         "Porosity of the box, mechanical coordination number Z = (2N_gg + N_gw)/N_mech over non-rattlers "
         "(grains with < 4 contacts removed iteratively), rattler fraction, fraction of contacts on walls, "
         "force statistics over grain contacts, the Love–Weber stress (with the wall contacts' arms) relative to the "
         "wall stress (an equilibrium check), and K/K_EMT.\n",
-        _markdown(fabric, "{:.4g}") if not fabric.empty else "(no fabric columns)",
+        markdown_table(fabric, "{:.4g}") if not fabric.empty else "(no fabric columns)",
         "\n### Shear modulus G0 and its exponent m\n",
         "From deviatoric strain probes ε_xx = −ε_yy (z walls held), `report/g0_exponents.csv`.\n",
-        _markdown(g0, "{:.4g}") if not g0.empty else "(no run with packing.shear_probe = true)",
+        markdown_table(g0, "{:.4g}") if not g0.empty else "(no run with packing.shear_probe = true)",
     ]
     if not sizes.empty:
         sections += ["\n### Boundary effects: size series\n",
                      "K0 and n of the first range against N (cases/large/packing_size_series.toml).\n",
-                     _markdown(sizes, "{:.4g}")]
+                     markdown_table(sizes, "{:.4g}")]
     sections += ["\n### Figures\n", *[f"![{path.stem}]({path.name})\n" for path in figures]]
     return sections
 

@@ -19,6 +19,7 @@ from analysis import records, single_grain
 from analysis.cases import Run, validate_config
 from analysis.fitting import fit_power_law
 from analysis.reference import published_exponent
+from analysis.tables import markdown_table
 
 EXPONENT_COLUMNS = ["packing", "law", "nu", "sigma_min_Pa", "sigma_max_Pa", "n_levels", "n", "n_stderr", "r2"]
 
@@ -96,18 +97,6 @@ def analytic_check(table: pandas.DataFrame, sidecar: dict) -> dict | None:
             "max_rel_error_delta": approach_error, "max_rel_error_K0": modulus_error,
             "max_abs_error_n": exponent_error, "levels": len(table),
             "steps": int(sidecar.get("steps_total", 0)), "wall_seconds": float(sidecar.get("wall_seconds_total", 0))}
-
-
-def markdown_table(frame: pandas.DataFrame, float_format: str = "{:.4f}") -> str:
-    """A pipe table; floats formatted, missing values shown as an en dash."""
-    def cell(value) -> str:
-        if isinstance(value, float):
-            return "–" if np.isnan(value) else float_format.format(value)
-        return str(value)
-
-    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
-    lines += ["| " + " | ".join(cell(value) for value in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join(lines)
 
 
 def comparison_with_published(exponents: pandas.DataFrame) -> pandas.DataFrame:

@@ -220,7 +220,8 @@ def write_report(frame: pandas.DataFrame, report_dir: Path, header: str) -> None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from analysis.report import markdown_table, write_text_atomic
+    from analysis.report import write_text_atomic
+    from analysis.tables import markdown_table
 
     report_dir.mkdir(parents=True, exist_ok=True)
     figure, axes = plt.subplots(1, 2, figsize=(11, 4))

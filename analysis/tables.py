@@ -1,0 +1,17 @@
+"""Markdown tables for the report."""
+from __future__ import annotations
+
+import numpy as np
+import pandas
+
+
+def markdown_table(frame: pandas.DataFrame, float_format: str = "{:.4f}") -> str:
+    """A pipe table; floats formatted, missing values shown as an en dash."""
+    def cell(value) -> str:
+        if isinstance(value, (float, np.floating)):
+            return "–" if np.isnan(value) else float_format.format(value)
+        return str(value)
+
+    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(cell(value) for value in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join(lines)
