@@ -2,14 +2,29 @@
 # Run the study: every case given (default: cases/*.toml), then write report/.
 #   ./run_all.sh                      the default study
 #   ./run_all.sh cases/x.toml ...     only these cases (report still covers all of results/)
+#   ./run_all.sh --fem                also regenerate the FEniCSx single-grain reference in reference/fem_package/
+#                                     (tens of minutes on two cores; the default run compares with the committed one)
 # Installs what a fresh Debian 12 machine lacks when run as root; otherwise prints the apt-get line.
 set -euo pipefail
 cd "$(dirname "$0")"
 PYTHON=/usr/bin/python3
 
-tools/install_debian_packages.sh
+run_fem=0
+if [ "${1:-}" = "--fem" ]; then run_fem=1; shift; fi
+
+if [ $run_fem -eq 1 ]; then tools/install_debian_packages.sh --fem; else tools/install_debian_packages.sh; fi
 
 if [ $# -gt 0 ]; then cases=("$@"); else cases=(cases/*.toml); fi
+
+if [ $run_fem -eq 1 ]; then
+  # The FEM study, its uniaxial runs, U(F, nu) table and exponents (docs/fem.md, "Commands").
+  export OMP_NUM_THREADS=1 XDG_CACHE_HOME="${XDG_CACHE_HOME:-$PWD/.cache}"
+  echo "== FEM single-grain reference (FEniCSx): study, uniaxial, U(F, nu) table, exponents"
+  nice -n 10 "$PYTHON" -m fem.run --study
+  nice -n 10 "$PYTHON" -m fem.run --uniaxial
+  "$PYTHON" -m fem.lateral_extension_table
+  "$PYTHON" -m fem.postprocess
+fi
 
 # Validate every case before any simulation starts.
 "$PYTHON" -m analysis.cases "${cases[@]}"

@@ -19,7 +19,7 @@ from pathlib import Path
 import fem
 from fem import core, isotropic, mesh as fmesh
 
-STUDY_CASE = fem.REPOSITORY_ROOT / "cases" / "fem_single_grain.toml"
+STUDY_CASE = fem.REPOSITORY_ROOT / "cases" / "fem" / "single_grain.toml"
 # Published Abaqus C3D20R exponents (Constandinou & Hanley 2022): the nu = 0.01 and 0.49 ends only.
 PUBLISHED_EXPONENTS = {(0, 0.01): 0.3488, (0, 0.49): 0.3650, (1, 0.01): 0.3999, (1, 0.49): 0.4446}
 
