@@ -39,7 +39,7 @@ def load_results(results_dir: Path) -> list[tuple[pandas.DataFrame, dict]]:
     runs = []
     for path in records.find_runs(results_dir):
         table, sidecar = records.read_run(path)
-        if sidecar.get("kind", "dem") in LEVEL_TABLE_KINDS:
+        if sidecar.get("kind", "dem") in LEVEL_TABLE_KINDS and "case" in sidecar and "range_index" in table:
             sidecar["_csv_path"] = str(path)
             runs.append((table, sidecar))
     return runs
@@ -114,9 +114,40 @@ def comparison_with_published(exponents: pandas.DataFrame) -> pandas.DataFrame:
     return pandas.DataFrame(rows)
 
 
+def package_fem_exponents() -> pandas.DataFrame:
+    """This package's FEM exponents (reference/fem_package/fem_exponents.csv; empty if not generated)."""
+    path = PACKAGE_FEM_DIR / "fem_exponents.csv"
+    return pandas.read_csv(path) if path.exists() else pandas.DataFrame()
+
+
+def package_fem_exponent(fem: pandas.DataFrame, nu: float, sigma_min: float, sigma_max: float) -> float:
+    """The FEM's exponent from its smooth F(delta) curve (docs/fem.md: per-level tangents scatter ~1.5 %)."""
+    if fem.empty:
+        return np.nan
+    match = fem[(abs(fem.poisson_ratio - nu) < 1e-9) & (abs(fem.sigma_min_pa / sigma_min - 1) < 1e-9)
+                & (abs(fem.sigma_max_pa / sigma_max - 1) < 1e-9)]
+    return float(match.exponent_curve.iloc[0]) if not match.empty else np.nan
+
+
+def lateral_extension_check() -> pandas.DataFrame:
+    """U(R) of a sphere under diametral loads over Tatara's Eq. 6.1, by method and nu (package FEM files)."""
+    path = PACKAGE_FEM_DIR / "fem_lateral_extension_check.csv"
+    if not path.exists():
+        return pandas.DataFrame()
+    check = pandas.read_csv(path)
+    point = check[check.method == "series_point_load"].set_index("poisson_ratio").over_equation_6_1
+    linear = (check[check.method == "linear_fem_hertz_cap"].groupby("poisson_ratio").over_equation_6_1.last())
+    contact = (check[check.method.str.startswith("neo_hookean_contact_fem")].groupby("poisson_ratio")
+               .over_equation_6_1.first())
+    return pandas.DataFrame({"nu": point.index, "series, point load": point.values,
+                             "linear FEM, Hertz cap": linear.reindex(point.index).values,
+                             "neo-Hookean contact FEM": contact.reindex(point.index).values})
+
+
 def law_comparison(exponents: pandas.DataFrame) -> pandas.DataFrame:
     """Single-grain n for every law (columns) at each nu and range (rows), beside the published FEM."""
-    single = exponents[(exponents.packing == "single_grain") & ~exponents.law.str.contains("@")].copy()
+    single = exponents[(exponents.packing == "single_grain") & ~exponents.law.str.contains("@")
+                       & (exponents.kind == "dem")].copy()
     if single.empty:
         return pandas.DataFrame()
     single["range_MPa"] = [f"{a / 1e6:g}–{b / 1e6:g}" for a, b in zip(single.sigma_min_Pa, single.sigma_max_Pa)]
@@ -124,6 +155,9 @@ def law_comparison(exponents: pandas.DataFrame) -> pandas.DataFrame:
     published = [published_exponent("fem", nu, *bounds) for (label, nu), bounds in
                  zip(table.index, [_range_bounds(single, label) for label, _ in table.index])]
     table.insert(0, "published_FEM", [np.nan if value is None else value for value in published])
+    fem = package_fem_exponents()
+    table.insert(1, "package_FEM", [package_fem_exponent(fem, nu, *_range_bounds(single, label))
+                                    for label, nu in table.index])
     table = table.reset_index().sort_values(["range_MPa", "nu"], key=lambda c: c.map(_range_order) if c.name == "range_MPa" else c)
     return table.reset_index(drop=True)
 
@@ -204,6 +238,8 @@ def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
     from analysis import figures, packing_report
 
     results = load_results(results_dir)
+    if PACKAGE_FEM_DIR.exists() and PACKAGE_FEM_DIR.resolve() != results_dir.resolve():
+        results += load_results(PACKAGE_FEM_DIR)
     if not results:
         raise SystemExit(f"no complete runs under {results_dir}: run ./run_all.sh first")
     exponents = collect_exponents(results)
@@ -230,8 +266,19 @@ def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
         markdown_table(comparison),
         "\n## Single grain: n for every contact law beside the published FEM\n",
         "One column per law (`base[+roughness][+lateral_extension]`); 'published_FEM' is Constandinou & Hanley's "
-        "Abaqus single grain (only ν = 0.01 and 0.49 are published).\n",
+        "Abaqus single grain (only ν = 0.01 and 0.49 are published); 'package_FEM' is this package's FEniCSx "
+        "single grain (`reference/fem_package/`, exponent of its smooth F(δ) curve, 20 levels).\n",
         markdown_table(laws) if not laws.empty else "(no single-grain runs)",
+        "\n### The lateral extension U(R): is Eq. 6.1 or the FEM off?\n",
+        "U(R) of the equator of a sphere under a diametral pair of forces, over Tatara's Eq. 6.1, from three "
+        "independent routes of this package (`fem/`, docs/fem.md): a Legendre-series linear-elasticity solution "
+        "(point loads), a small-strain linear FEM with a Hertzian pressure cap, and the neo-Hookean contact FEM "
+        "at 0.25 % strain. The paper's Abaqus FEM gave about 2× Eq. 6.1 at ν = 0.2 and 4× at ν = 0.01.\n",
+        markdown_table(lateral_extension_check(), "{:.3f}") if not lateral_extension_check().empty
+        else "(reference/fem_package not generated)",
+        "\nThe three routes agree to 0.2 %; Eq. 6.1 underestimates U(R) by "
+        "these factors, so the published FEM was right and the closed form is what is off. The Poisson-corrected "
+        "DEM law above uses Eq. 6.1, i.e. it under-represents the lateral extension.\n",
         "\n### Roughness sweep (Hertz base, ν = 0.2)\n",
         "n against the rms roughness σ_s of the grain surface (walls smooth); σ_s → 0 is Hertz.\n",
         _flat_table(roughness_sweep(exponents, results)),

@@ -33,7 +33,8 @@ def lateral_offset_six_walls(law: ContactLaw, force_n: float, radius_m: float) -
     from analysis.contact import lateral_extension
 
     forces = np.full(6, float(force_n))
-    offsets = lateral_extension.grain_offsets(SIX_WALL_NORMALS, forces, radius_m, law.young_pa, law.poisson)
+    offsets = lateral_extension.grain_offsets(SIX_WALL_NORMALS, forces, radius_m, law.young_pa, law.poisson,
+                                              source=law.lateral_extension_source)
     return float(offsets[0])
 
 
@@ -84,8 +85,10 @@ def tangent_bulk_modulus(law: ContactLaw, effective_stress_pa: float, radius_m: 
     force = force_at_stress(law, effective_stress_pa, radius_m)
     law_overlap = float(law.overlap_from_force(force, radius_m))
     approach = law_overlap - lateral_offset_six_walls(law, force, radius_m)
-    # L(F) is linear in F (Tatara's U is), so dL/dF = L/F.
-    offset_slope = lateral_offset_six_walls(law, force, radius_m) / force if force > 0 else 0.0
+    # dL/dF: exactly L/F for Eq. 6.1 (linear in F); a central difference covers the FEM-tabulated U.
+    step = 1e-4 * force
+    offset_slope = ((lateral_offset_six_walls(law, force + step, radius_m)
+                     - lateral_offset_six_walls(law, force - step, radius_m)) / (2 * step)) if force > 0 else 0.0
     approach_slope = 1.0 / float(law.normal_stiffness(law_overlap, radius_m)) - offset_slope
     half_side = radius_m - approach
     stress_slope = 1.0 / (4.0 * half_side ** 2) + force * approach_slope / (2.0 * half_side ** 3)

@@ -11,6 +11,7 @@ pytestmark = pytest.mark.yade
 LAWS = {
     "tatara": 'base = "tatara"',
     "poisson": 'base = "tatara"\nlateral_extension = true',
+    "poisson_fem": 'base = "tatara"\nlateral_extension = true\nlateral_extension_source = "fem"',
     "rough_power": 'base = "hertz"\nroughness = "rough_power"',
     "rough_gt": 'base = "hertz"\nroughness = "rough_gt"',
     "rough_poisson": 'base = "tatara"\nroughness = "rough_power"\nlateral_extension = true',

@@ -96,7 +96,8 @@ class LawAdapter:
 
             overlap = overlap + lateral_extension.contact_offsets(
                 contacts.body1, contacts.body2, contacts.normals, contacts.yade_force_n,
-                self.radius_by_body, self.deformable_by_body, self.law.young_pa, self.law.poisson)
+                self.radius_by_body, self.deformable_by_body, self.law.young_pa, self.law.poisson,
+                source=self.law.lateral_extension_source)
         return overlap
 
     def target_forces(self, contacts: ContactArrays) -> np.ndarray:

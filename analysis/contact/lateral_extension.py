@@ -49,15 +49,32 @@ def _unit(normals: ArrayLike) -> np.ndarray:
     return normals / np.linalg.norm(normals, axis=1, keepdims=True)
 
 
+LATERAL_EXTENSION_SOURCES = ("equation_6_1", "fem")
+
+
+def expansion_function(source: str = "equation_6_1"):
+    """U(F, R, E, nu) [m] of a given source: Tatara's closed form (Eq. 6.1, :func:`radial_expansion`) or
+    this package's FEM (``fem.lateral_extension_table.fem_lateral_extension``: Eq. 6.1 times the
+    FEM/series ratio tabulated against nu and load, numpy only; see docs/fem.md)."""
+    if source == "equation_6_1":
+        return radial_expansion
+    if source == "fem":
+        from fem.lateral_extension_table import fem_lateral_extension
+
+        return fem_lateral_extension
+    raise ValueError(f"unknown lateral-extension source {source!r}; allowed: {', '.join(LATERAL_EXTENSION_SOURCES)}")
+
+
 def grain_offsets(normals: ArrayLike, forces: ArrayLike, radius_m: float, young_pa: float,
-                  poisson: float) -> np.ndarray:
+                  poisson: float, source: str = "equation_6_1") -> np.ndarray:
     """L(j) = sum_{k != j} U(F_k) sin^2(theta_jk) / 2 [m] for the m contacts of one grain.
 
     ``normals`` (m, 3) any length and sign; ``forces`` (m,) compressive normal forces [N]
     (negative ones count as zero). For the six walls of a box with equal F: 2U(F) per wall.
     """
     n = _unit(normals)
-    expansion = radial_expansion(forces, radius_m, young_pa, poisson)
+    expansion = expansion_function(source)(np.clip(np.asarray(forces, dtype=float), 0.0, None), radius_m,
+                                           young_pa, poisson)
     sin2 = 1.0 - (n @ n.T) ** 2
     np.fill_diagonal(sin2, 0.0)
     return 0.5 * sin2 @ expansion
@@ -65,7 +82,7 @@ def grain_offsets(normals: ArrayLike, forces: ArrayLike, radius_m: float, young_
 
 def contact_offsets(body1: ArrayLike, body2: ArrayLike, normals: ArrayLike, forces: ArrayLike,
                     radius_by_body: ArrayLike, deformable_by_body: ArrayLike, young_pa: float,
-                    poisson: float) -> np.ndarray:
+                    poisson: float, source: str = "equation_6_1") -> np.ndarray:
     """L_p(j) + L_q(j) [m] for every contact j = (p, q) of a scene, vectorised.
 
     ``body1``, ``body2`` (m,) integer body ids; ``normals`` (m, 3); ``forces`` (m,) [N];
@@ -81,8 +98,7 @@ def contact_offsets(body1: ArrayLike, body2: ArrayLike, normals: ArrayLike, forc
     radius = np.asarray(radius_by_body, dtype=float)
     deformable = np.asarray(deformable_by_body, dtype=bool)
     nbodies = radius.shape[0]
-    coefficient = np.where(deformable, expansion_coefficient(np.where(deformable, radius, 1.0), young_pa, poisson),
-                           0.0)
+    expansion = expansion_function(source)
     # outer products n n^T, stored as the 6 independent components xx yy zz xy xz yz
     pairs = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
     outer = np.stack([n[:, i] * n[:, k] for i, k in pairs], axis=1)            # (m, 6)
@@ -92,7 +108,9 @@ def contact_offsets(body1: ArrayLike, body2: ArrayLike, normals: ArrayLike, forc
     total = np.zeros(nbodies)                                                    # W_p
     moments = np.zeros((nbodies, 6))                                             # M_p
     for body in (body1, body2):
-        w = 0.5 * force * coefficient[body]                                      # U_p(F_k)/2, (m,)
+        grain = deformable[body]
+        w = 0.5 * np.where(grain, expansion(force, np.where(grain, radius[body], 1.0), young_pa, poisson),
+                           0.0)                                                  # U_p(F_k)/2, (m,)
         total += np.bincount(body, weights=w, minlength=nbodies)
         for c in range(6):
             moments[:, c] += np.bincount(body, weights=w * outer[:, c], minlength=nbodies)

@@ -69,6 +69,7 @@ class ContactLaw:
     young_pa: float
     poisson: float
     lateral_extension: bool = False
+    lateral_extension_source: str = "equation_6_1"
     roughness: str = "none"
     parameters: dict[str, Any] = field(default_factory=dict)
 
@@ -84,7 +85,8 @@ class ContactLaw:
             rms = self.parameters.get("rms_roughness_m", DEFAULT_RMS_ROUGHNESS_M)
             parts.append(self.roughness if rms == DEFAULT_RMS_ROUGHNESS_M else f"{self.roughness}@{rms * 1e6:g}um")
         if self.lateral_extension:
-            parts.append("lateral_extension")
+            parts.append("lateral_extension" if self.lateral_extension_source == "equation_6_1"
+                         else f"lateral_extension_{self.lateral_extension_source}")
         return "+".join(parts)
 
     @property
@@ -93,7 +95,8 @@ class ContactLaw:
         return self.base == "hertz" and self.roughness == "none" and not self.lateral_extension
 
     def __hash__(self) -> int:
-        return hash((self.base, self.young_pa, self.poisson, self.lateral_extension, self.roughness,
+        return hash((self.base, self.young_pa, self.poisson, self.lateral_extension, self.lateral_extension_source,
+                     self.roughness,
                      tuple(sorted(self.parameters.items()))))
 
     def _kernel(self) -> tuple[ModuleType, dict[str, Any]]:
@@ -135,6 +138,7 @@ def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> Cont
     table = dict(law_table)
     base = table.pop("base", "hertz")
     lateral = bool(table.pop("lateral_extension", False))
+    source = table.pop("lateral_extension_source", "equation_6_1")
     roughness = table.pop("roughness", "none")
     if base not in BASE_LAWS:
         raise CaseError("law.base", f"unknown value {base!r}; allowed: {', '.join(map(repr, BASE_LAWS))}")
@@ -146,7 +150,8 @@ def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> Cont
     parameters = {key: float(table.get(key, PARAMETER_FIELDS[key].default))
                   for key in sorted(law_parameter_names(base, roughness))}
     return ContactLaw(base=base, young_pa=float(young_pa), poisson=float(poisson),
-                      lateral_extension=lateral, roughness=roughness, parameters=parameters)
+                      lateral_extension=lateral, lateral_extension_source=source, roughness=roughness,
+                      parameters=parameters)
 
 
 def law_parameter_names(base: str, roughness: str) -> set[str]:
@@ -160,6 +165,10 @@ def law_fields() -> dict[str, Field]:
         "base": Field(str, "hertz", "-", "Smooth base law of every contact.", choices=tuple(BASE_LAWS)),
         "lateral_extension": Field(bool, False, "-",
                                    "Add Tatara's lateral extension (Poisson effect) of each grain to its overlaps."),
+        "lateral_extension_source": Field(str, "equation_6_1", "-",
+                                          "Where U(F, nu) comes from: Tatara's closed form (equation_6_1, the paper's "
+                                          "Eq. 6.1) or this package's FEM (fem: reference/fem_package table).",
+                                          choices=("equation_6_1", "fem")),
         "roughness": Field(str, "none", "-", "Surface-roughness model on top of the base law (rough_gt: "
                                              "Greenwood-Tripp 1967 numerical; rough_power: closed-form power law "
                                              "joined to the offset base law).",
