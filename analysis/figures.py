@@ -90,6 +90,43 @@ def uniaxial_figure(curves: pandas.DataFrame, path: Path, poisson_ratios: tuple[
     return _save(figure, path)
 
 
+def fem_against_dem(results: list[tuple[pandas.DataFrame, dict]], path: Path,
+                    poisson_ratios: tuple[float, ...] = (0.01, 0.2, 0.49)) -> Path | None:
+    """K0 against sigma' of this package's FEM single grain (points) and every DEM law (lines), per nu."""
+    single = [(t, s) for t, s in results if t.packing.iloc[0] == "single_grain" and "@" not in t.law.iloc[0]]
+    if not any(s.get("kind") == "fem" for _, s in single):
+        return None
+    figure, axes = plt.subplots(1, len(poisson_ratios), figsize=(5 * len(poisson_ratios), 4), squeeze=False)
+    for axis, nu in zip(axes.flat, poisson_ratios):
+        for table, sidecar in single:
+            if abs(float(table.poisson_ratio.iloc[0]) - nu) > 1e-12:
+                continue
+            ordered = table.sort_values("sigma_target_pa").drop_duplicates("sigma_target_pa")
+            if sidecar.get("kind") == "fem":
+                axis.loglog(ordered.effective_stress_pa, ordered.bulk_modulus_pa, "ko", ms=3, label="package FEM")
+            else:
+                axis.loglog(ordered.effective_stress_pa, ordered.bulk_modulus_pa, "-", lw=1, label=table.law.iloc[0])
+        axis.set_title(f"single grain, ν = {nu:g}", fontsize=9)
+        axis.set_xlabel("σ′ [Pa]")
+        axis.set_ylabel("K0 [Pa]")
+        axis.grid(True, which="both", lw=0.3)
+        axis.legend(fontsize=6)
+    return _save(figure, path)
+
+
+def lateral_extension_ratio(uniaxial_fem: pandas.DataFrame, path: Path) -> Path:
+    """U(R) of the package FEM (uniaxial) over Tatara's Eq. 6.1 against total strain, one line per nu."""
+    figure, axis = plt.subplots(figsize=(5.5, 3.8))
+    for nu, part in uniaxial_fem.groupby("poisson_ratio"):
+        axis.plot(100 * part.total_strain, part.displacement_over_equation_6_1, "o-", ms=3, label=f"ν = {nu:g}")
+    axis.axhline(1.0, color="k", lw=0.8, ls="--", label="Eq. 6.1")
+    axis.set_xlabel("total strain 2δ/2R [%]")
+    axis.set_ylabel("U(R)_FEM / U(R)_Eq. 6.1")
+    axis.grid(True, lw=0.3)
+    axis.legend(fontsize=7)
+    return _save(figure, path)
+
+
 def draw_all(results: list[tuple[pandas.DataFrame, dict]], report_dir: Path) -> list[Path]:
     paths = []
     packings = sorted({t.packing.iloc[0] for t, _ in results})

@@ -213,6 +213,12 @@ def mechanism_discussion(comparison: pandas.DataFrame) -> str:
             lines.append(f"  Of the FEM's rise above Hertz, Tatara's finite-sphere term alone accounts for "
                          f"{100 * shares[0]:.0f} % (ν = {low.nu:g}) and {100 * shares[1]:.0f} % (ν = {high.nu:g}); "
                          f"the rest is what the lateral extension has to supply.")
+        if "tatara+lateral_extension_fem" in part and "package_FEM" in part:
+            lines.append(f"  Superposing the FEM's own single-pair U(F, ν) (tatara+lateral_extension_fem): n = "
+                         f"{low['tatara+lateral_extension_fem']:.4f} / {high['tatara+lateral_extension_fem']:.4f} against "
+                         f"the package's isotropic FEM {low.package_FEM:.4f} / {high.package_FEM:.4f} "
+                         f"({low['tatara+lateral_extension_fem'] - low.package_FEM:+.4f} / "
+                         f"{high['tatara+lateral_extension_fem'] - high.package_FEM:+.4f}).")
         if not np.isnan(low.published_FEM) and "tatara+lateral_extension" in part:
             lines.append(f"  Published FEM: {low.published_FEM:.4f} / {high.published_FEM:.4f}; the Poisson-corrected "
                          f"DEM is {low['tatara+lateral_extension'] - low.published_FEM:+.4f} / "
@@ -253,6 +259,12 @@ def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
     comparison = comparison_with_published(exponents)
     laws = law_comparison(exponents)
     figure_paths = figures.draw_all(results, report_dir)
+    fem_figure = figures.fem_against_dem(results, report_dir / "k0_fem_against_dem_laws.png")
+    if fem_figure is not None:
+        figure_paths.insert(0, fem_figure)
+    if (PACKAGE_FEM_DIR / "fem_uniaxial.csv").exists():
+        figure_paths.insert(0, figures.lateral_extension_ratio(pandas.read_csv(PACKAGE_FEM_DIR / "fem_uniaxial.csv"),
+                                                               report_dir / "lateral_extension_fem_over_eq61.png"))
     uniaxial = load_uniaxial(results_dir)
     if not uniaxial.empty:
         figure_paths.insert(0, figures.uniaxial_figure(uniaxial, report_dir / "uniaxial_force_and_expansion.png"))
