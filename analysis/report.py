@@ -34,11 +34,15 @@ LEVEL_TABLE_KINDS = ("dem", "fem")
 PACKAGE_FEM_DIR = records.REPOSITORY_ROOT / "reference" / "fem_package"
 
 
-def load_results(results_dir: Path) -> list[tuple[pandas.DataFrame, dict]]:
-    """Every complete level-table run (DEM, and FEM) under a directory; sidecars carry ``_csv_path``."""
+def load_results(results_dir: Path, default_kind: str = "dem") -> list[tuple[pandas.DataFrame, dict]]:
+    """Every complete level-table run (DEM, and FEM) under a directory; sidecars carry ``_csv_path``.
+
+    A sidecar without ``kind`` is taken as ``default_kind`` (the FEM reference's sidecars predate the field).
+    """
     runs = []
     for path in records.find_runs(results_dir):
         table, sidecar = records.read_run(path)
+        sidecar.setdefault("kind", default_kind)
         if sidecar.get("kind", "dem") in LEVEL_TABLE_KINDS and "case" in sidecar and "range_index" in table:
             sidecar["_csv_path"] = str(path)
             runs.append((table, sidecar))
@@ -245,7 +249,7 @@ def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
 
     results = load_results(results_dir)
     if PACKAGE_FEM_DIR.exists() and PACKAGE_FEM_DIR.resolve() != results_dir.resolve():
-        results += load_results(PACKAGE_FEM_DIR)
+        results += load_results(PACKAGE_FEM_DIR, default_kind="fem")
     if not results:
         raise SystemExit(f"no complete runs under {results_dir}: run ./run_all.sh first")
     exponents = collect_exponents(results)
