@@ -229,8 +229,7 @@ def build_assembly(run):
     from yade import utils
     from yade.wrapper import FrictMat, GlobalStiffnessTimeStepper, NewtonIntegrator, TriaxialStressController
 
-    from yade_scripts.law_adapter import LawAdapter
-    from yade_scripts.scene import Scene, _wall_boxes
+    from yade_scripts.scene import Scene, _wall_boxes, make_law_adapter
 
     O.reset()
     config = run.config
@@ -251,11 +250,7 @@ def build_assembly(run):
                  for centre, radius in zip(grains.centres_m, grains.radii_m)]
     half_thickness = float(np.max(grains.radii_m))
     wall_ids = _wall_boxes(grains.box_half_size_m, half_thickness, wall_material)
-    radius_by_body = np.full(len(O.bodies), np.inf)
-    radius_by_body[grain_ids] = grains.radii_m
-    deformable = np.zeros(len(O.bodies), dtype=bool)
-    deformable[grain_ids] = True
-    adapter = LawAdapter(law, set(wall_ids), radius_by_body, deformable)
+    adapter = make_law_adapter(law, grain_ids, grains.radii_m, wall_ids)
 
     lowest = min(r["sigma_min_pa"] for r in run.stress_ranges())
     highest = max(r["sigma_max_pa"] for r in run.stress_ranges())
@@ -289,7 +284,7 @@ def build_assembly(run):
     O.dt = (estimated_timestep(run, grains.radii_m, highest) if is_lattice else dt) \
         * config["numerics"]["timestep_factor"]
     scene = Scene(run, law, grain_ids, wall_ids, half_thickness, servo, adapter, float(np.max(grains.radii_m)),
-                  is_assembly=True, radii_m=grains.radii_m, radius_by_body=radius_by_body,
+                  is_assembly=True, radii_m=grains.radii_m, radius_by_body=adapter.radius_by_body,
                   grain_index={body: index for index, body in enumerate(grain_ids)},
                   grain_material=grain_material, timestepper=stepper)
     if is_lattice:

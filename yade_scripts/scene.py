@@ -115,11 +115,7 @@ def build_scene(run: Run) -> Scene:
     half_thickness = float(np.max(grains.radii_m))
     wall_ids = _wall_boxes(grains.box_half_size_m, half_thickness, grain_material)
 
-    radius_by_body = np.full(len(O.bodies), np.inf)
-    radius_by_body[grain_ids] = grains.radii_m
-    deformable = np.zeros(len(O.bodies), dtype=bool)
-    deformable[grain_ids] = True
-    adapter = LawAdapter(law, set(wall_ids), radius_by_body, deformable)
+    adapter = make_law_adapter(law, grain_ids, grains.radii_m, wall_ids)
 
     servo = TriaxialStressController(
         wall_left_id=wall_ids[0], wall_right_id=wall_ids[1], wall_bottom_id=wall_ids[2],
@@ -141,6 +137,15 @@ def build_scene(run: Run) -> Scene:
     ]
     O.dt = critical_timestep(run, law, grains) * config["numerics"]["timestep_factor"]
     return Scene(run, law, grain_ids, wall_ids, half_thickness, servo, adapter, float(np.max(grains.radii_m)))
+
+
+def make_law_adapter(law: ContactLaw, grain_ids: list[int], radii_m: np.ndarray, wall_ids: list[int]) -> LawAdapter:
+    """The law adapter of a scene: grain radii by body id (walls: inf, rigid)."""
+    radius_by_body = np.full(len(O.bodies), np.inf)
+    radius_by_body[grain_ids] = radii_m
+    deformable = np.zeros(len(O.bodies), dtype=bool)
+    deformable[grain_ids] = True
+    return LawAdapter(law, set(wall_ids), radius_by_body, deformable)
 
 
 def law_hooks(adapter: LawAdapter) -> list:
