@@ -24,6 +24,7 @@ if [ $run_fem -eq 1 ]; then
   nice -n 10 "$PYTHON" -m fem.run --uniaxial
   "$PYTHON" -m fem.lateral_extension_table
   "$PYTHON" -m fem.postprocess
+  "$PYTHON" -m fem.summary --analytic
 fi
 
 # Validate every case before any simulation starts.
