@@ -32,15 +32,25 @@ fi
 
 total=${#cases[@]}
 index=0
+failed=()
+yade_banner='^(TCP python prompt|XMLRPC info provider|Welcome to Yade|Using python version|Running script)'
 for case_file in "${cases[@]}"; do
   index=$((index + 1))
   executable=$("$PYTHON" -m analysis.cases --executable "$case_file")
   echo "== case $index/$total: $case_file ($executable)"
-  "$executable" -n -x yade_scripts/run_case.py "$case_file" --progress "case $index/$total" \
-    2> >(grep -v -e '^TCP python prompt' -e '^XMLRPC info provider' -e '^Welcome to Yade' -e '^Using python version' -e '^Running script' >&2) \
-    | grep -v -e '^TCP python prompt' -e '^XMLRPC info provider' -e '^Welcome to Yade' -e '^Using python version' -e '^Running script'
+  # A failed case is reported and the study goes on, so the report still covers everything that ran.
+  if ! "$executable" -n -x yade_scripts/run_case.py "$case_file" --progress "case $index/$total" 2>&1 \
+      | grep -E -v "$yade_banner"; then
+    failed+=("$case_file")
+    echo "!! case $case_file failed (its completed levels are kept; rerun to resume)" >&2
+  fi
 done
 
 # Analytic uniaxial curves (F and U(R) against strain) for the report's Figure 6.3 analogue.
 "$PYTHON" -m analysis.uniaxial_runs >/dev/null
 "$PYTHON" -m analysis.report
+
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "failed cases: ${failed[*]}" >&2
+  exit 1
+fi
