@@ -1,5 +1,4 @@
 """Tatara's lateral extension U(R) (Eq. 6.1) and the per-contact offsets built from it."""
-import time
 
 import numpy as np
 from numpy.testing import assert_allclose
@@ -79,11 +78,20 @@ def test_scene_offsets_reduce_to_grain_offsets_for_one_grain_in_six_walls():
                     lat.grain_offsets(SIX_WALL_NORMALS, forces, R, E, NU), rtol=1e-14)
 
 
-def test_scene_offsets_fast_for_ten_thousand_contacts():
+def test_scene_offsets_bounded_for_ten_thousand_contacts():
+    # sin^2 <= 1: a contact's offset lies between 0 and half the sum of U over the other contacts of its two
+    # bodies. (Speed is a benchmark, benchmarks/law_kernels.py, not a test.)
     rng = np.random.default_rng(2)
-    scene = _random_scene(rng, 2000, 10_000)
-    lat.contact_offsets(*scene, E, NU)
-    start = time.perf_counter()
-    for _ in range(5):
-        lat.contact_offsets(*scene, E, NU)
-    assert (time.perf_counter() - start) / 5 < 0.05
+    body1, body2, normals, forces, radius, deformable = _random_scene(rng, 2000, 10_000)
+    offsets = lat.contact_offsets(body1, body2, normals, forces, radius, deformable, E, NU)
+    expansion = np.zeros(len(forces))
+    grain1 = deformable[body1]
+    expansion[grain1] = lat.radial_expansion(np.clip(forces[grain1], 0, None), radius[body1][grain1], E, NU)
+    per_body = np.bincount(body1, weights=expansion, minlength=len(radius))
+    expansion2 = np.zeros(len(forces))
+    grain2 = deformable[body2]
+    expansion2[grain2] = lat.radial_expansion(np.clip(forces[grain2], 0, None), radius[body2][grain2], E, NU)
+    per_body += np.bincount(body2, weights=expansion2, minlength=len(radius))
+    bound = 0.5 * (per_body[body1] - expansion + per_body[body2] - expansion2)
+    assert (offsets >= 0).all() and (offsets <= bound * (1 + 1e-12) + 1e-30).all()
+    assert offsets.max() > 0
