@@ -13,6 +13,7 @@ they keep the collider (contacts open and close during compaction and loading).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -206,16 +207,13 @@ def set_friction(scene, friction_deg: float) -> None:
 
 
 def estimated_timestep(run, radii: np.ndarray, stress_pa: float) -> float:
-    """sqrt(m / k) of the lightest grain with a pair stiffness at contact force sigma (2R)^2 [s]."""
-    law = run.contact_law()
+    """sqrt(m / 6k) of the lightest grain with a pair stiffness at contact force sigma (2R)^2 [s]."""
+    from yade_scripts.scene import law_timestep
+
     radius = float(np.min(radii))
-    mass = run.config["material"]["density_kg_m3"] * 4.0 / 3.0 * math.pi * radius ** 3
     force = stress_pa * (2.0 * float(np.mean(radii))) ** 2
-    overlap = float(law.overlap_from_force(force, radius, radius))
-    return math.sqrt(mass / (6.0 * float(law.normal_stiffness(overlap, radius, radius))))
+    return law_timestep(run, run.contact_law(), radii, force, radius, contacts=6.0)
 
-
-import os
 
 # Servo and integration settings of assemblies, measured in benchmarks/packing_performance.py.
 SAFETY = float(os.environ.get("PACKING_SAFETY", 0.5))  # GlobalStiffnessTimeStepper safety coefficient
@@ -375,7 +373,7 @@ def grow_to_stress(scene, stress_pa: float) -> int:
     for body, radius in zip(scene.grain_ids, radii * scale):
         b = O.bodies[body]
         b.shape.radius = float(radius)
-        b.state.mass = density * 4.0 / 3.0 * math.pi * radius ** 3
+        b.state.mass = density * packing_schema.sphere_volume([radius])
         b.state.inertia = (0.4 * b.state.mass * radius ** 2,) * 3
     scene.radii_m[:] = radii * scale
     scene.radius_by_body[scene.grain_ids] = radii * scale

@@ -31,6 +31,7 @@ from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, FrictMat
 from yade import utils
 
 from analysis.cases import Run
+from analysis.packing import sphere_volume
 from analysis.contact.law import ContactLaw
 from yade_scripts.law_adapter import LawAdapter
 
@@ -162,18 +163,24 @@ def law_hooks(adapter: LawAdapter) -> list:
     return [PyRunner(command="impose_wall_tangent_stiffness()", iterPeriod=1, label="law_tangent_hook")]
 
 
+def law_timestep(run: Run, law: ContactLaw, radii_m: np.ndarray, force_n: float, partner_radius_m: float,
+                 contacts: float) -> float:
+    """sqrt(m / (c k)) [s]: the lightest grain held by ``contacts`` contacts of the law's tangent stiffness k
+    at force ``force_n`` (partner ``inf``: a rigid wall)."""
+    radius = float(np.min(radii_m))
+    mass = run.config["material"]["density_kg_m3"] * sphere_volume([radius])
+    overlap = float(law.overlap_from_force(force_n, radius, partner_radius_m))
+    return math.sqrt(mass / (contacts * float(law.normal_stiffness(overlap, radius, partner_radius_m))))
+
+
 def critical_timestep(run: Run, law: ContactLaw, grains: Grains) -> float:
     """sqrt(m / k) for the lightest grain at the stiffest wall contact of the highest stress level [s].
 
     The overlap there is estimated from the force sigma_max * (2R)^2; the tangent stiffness comes
-    from the law, so the step stays stable at every level of the run.
+    from the law, so the step stays stable at every level of the run. Six walls act on the grain,
+    two per axis: the axial stiffness is twice one contact's.
     """
-    radius = float(np.min(grains.radii_m))
-    mass = run.config["material"]["density_kg_m3"] * 4.0 / 3.0 * math.pi * radius ** 3
     sigma_max = max(r["sigma_max_pa"] for r in run.stress_ranges())
     probe = run.config["loading"]["probe_relative_size"]
     force = sigma_max * (1.0 + probe) * (2.0 * float(np.max(grains.radii_m))) ** 2
-    overlap = float(law.overlap_from_force(force, radius))
-    # Six walls act on the grain, two per axis: the axial stiffness is twice one contact's.
-    stiffness = 2.0 * float(law.normal_stiffness(overlap, radius))
-    return math.sqrt(mass / stiffness)
+    return law_timestep(run, law, grains.radii_m, force, np.inf, contacts=2.0)

@@ -502,12 +502,9 @@ def _check(base: str, rms_roughness_m: float) -> None:
         raise ValueError("rough_gt: rms_roughness_m must be > 0 (sigma = 0 is the smooth base law)")
 
 
-def normal_force(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
-                 partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
-                 rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
-                 asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
-                 asperity_density_product: float = DEFAULT_ASPERITY_DENSITY_PRODUCT) -> np.ndarray:
-    """F(delta) [N], delta measured from first touch of the highest summits; 0 for delta <= 0."""
+def _force_and_slope(overlap_m, radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m,
+                     asperity_radius_m, asperity_density_product) -> tuple[np.ndarray, np.ndarray]:
+    """F(delta) [N] and dF/d(delta) [N/m]; for the Tatara base the compliances add in series."""
     _check(base, rms_roughness_m)
     radius, young, nu, partner, sigma, scale, lam, (overlap,) = _prepare(
         radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
@@ -515,8 +512,18 @@ def normal_force(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike,
     overlap = np.clip(overlap, 0.0, None)
     force, slope = _gt_force(overlap, sigma, scale, lam)
     if base == "tatara":
-        force = _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sigma, scale, lam)[0]
-    return force
+        force, slope = _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sigma, scale, lam)[:2]
+    return force, slope
+
+
+def normal_force(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
+                 partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
+                 rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
+                 asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
+                 asperity_density_product: float = DEFAULT_ASPERITY_DENSITY_PRODUCT) -> np.ndarray:
+    """F(delta) [N], delta measured from first touch of the highest summits; 0 for delta <= 0."""
+    return _force_and_slope(overlap_m, radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m,
+                            asperity_radius_m, asperity_density_product)[0]
 
 
 def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
@@ -525,15 +532,8 @@ def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayL
                      asperity_radius_m: float = DEFAULT_ASPERITY_RADIUS_M,
                      asperity_density_product: float = DEFAULT_ASPERITY_DENSITY_PRODUCT) -> np.ndarray:
     """Tangent dF/d(delta) [N/m] (derivative of the C^1 interpolant; series compliances for Tatara)."""
-    _check(base, rms_roughness_m)
-    radius, young, nu, partner, sigma, scale, lam, (overlap,) = _prepare(
-        radius_m, young_pa, poisson, partner_radius_m, rms_roughness_m, asperity_radius_m,
-        asperity_density_product, overlap_m)
-    overlap = np.clip(overlap, 0.0, None)
-    force, slope = _gt_force(overlap, sigma, scale, lam)
-    if base == "tatara":
-        slope = _solve_with_extensive(overlap, force, slope, radius, young, nu, partner, sigma, scale, lam)[1]
-    return slope
+    return _force_and_slope(overlap_m, radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m,
+                            asperity_radius_m, asperity_density_product)[1]
 
 
 def overlap_from_force(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
