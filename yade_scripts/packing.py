@@ -13,7 +13,6 @@ they keep the collider (contacts open and close during compaction and loading).
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -215,11 +214,13 @@ def estimated_timestep(run, radii: np.ndarray, stress_pa: float) -> float:
     return law_timestep(run, run.contact_law(), radii, force, radius, contacts=6.0)
 
 
-# Servo and integration settings of assemblies, measured in benchmarks/packing_performance.py.
-SAFETY = float(os.environ.get("PACKING_SAFETY", 0.5))  # GlobalStiffnessTimeStepper safety coefficient
-COMPACTION_WALL_STEP = float(os.environ.get("PACKING_COMPACTION_STEP", 1e-3))  # wall travel per step / R
-LOADING_WALL_STEP = float(os.environ.get("PACKING_LOADING_STEP", 1e-4))  # same, between stress levels
-STRESS_DAMPING = float(os.environ.get("PACKING_STRESS_DAMPING", 0.25))  # TriaxialStressController.stressDamping
+# Servo and integration settings of assemblies, chosen from the measurements in
+# benchmarks/results/packing_performance_notes.md. Fixed here (not read from the environment), so a run
+# cannot depend on settings its sidecar does not record.
+SAFETY = 0.5  # GlobalStiffnessTimeStepper safety coefficient
+COMPACTION_WALL_STEP = 1e-3  # wall travel per step / R
+LOADING_WALL_STEP = 1e-4  # same, between stress levels
+STRESS_DAMPING = 0.25  # TriaxialStressController.stressDamping
 
 
 def build_assembly(run):
@@ -383,7 +384,7 @@ def grow_to_stress(scene, stress_pa: float) -> int:
     return steps
 
 
-GROWTH_RATE = float(os.environ.get("PACKING_GROWTH_RATE", 1e-3))  # radius multiplier - 1 per radius-control step
+GROWTH_RATE = 1e-3  # radius multiplier - 1 per radius-control step
 
 
 # ------------------------------------------------------------------------------------------ per-level records
