@@ -57,6 +57,7 @@ class Scene:
     radius_by_body: np.ndarray = field(default_factory=lambda: np.zeros(0))
     grain_index: dict = field(default_factory=dict)  # body id -> grain index 0..n-1
     grain_material: int = -1
+    wall_material: int = -1
     timestepper: object = None
     preparation: dict = field(default_factory=dict)  # what compaction did (steps, seconds, porosity)
 
@@ -140,13 +141,14 @@ def build_scene(run: Run) -> Scene:
     return Scene(run, law, grain_ids, wall_ids, half_thickness, servo, adapter, float(np.max(grains.radii_m)))
 
 
-def make_law_adapter(law: ContactLaw, grain_ids: list[int], radii_m: np.ndarray, wall_ids: list[int]) -> LawAdapter:
+def make_law_adapter(law: ContactLaw, grain_ids: list[int], radii_m: np.ndarray, wall_ids: list[int],
+                     force_offsets: bool = False) -> LawAdapter:
     """The law adapter of a scene: grain radii by body id (walls: inf, rigid)."""
     radius_by_body = np.full(len(O.bodies), np.inf)
     radius_by_body[grain_ids] = radii_m
     deformable = np.zeros(len(O.bodies), dtype=bool)
     deformable[grain_ids] = True
-    return LawAdapter(law, set(wall_ids), radius_by_body, deformable)
+    return LawAdapter(law, set(wall_ids), radius_by_body, deformable, force_offsets)
 
 
 def law_hooks(adapter: LawAdapter) -> list:
