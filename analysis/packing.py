@@ -102,11 +102,16 @@ def packing_fields() -> dict[str, Field]:
                                                          "with custom laws need a looser one: contacts keep forming "
                                                          "and a new contact carries YADE's Hertz until the next "
                                                          "law update.", check=in_interval(0.0, 1.0)),
-        "damping": Field(float, 0.3, "-", "Assemblies: NewtonIntegrator non-viscous damping (statics do not "
-                                          "depend on it; single grain uses numerics.damping).",
+        "damping": Field(float, 0.2, "-", "Assemblies: NewtonIntegrator non-viscous damping (statics do not "
+                                          "depend on it; single grain uses numerics.damping). A frictionless "
+                                          "random packing reaches equilibrium ~3x sooner at 0.2 than at 0.7: "
+                                          "heavy damping slows the rearrangements that densify it "
+                                          "(benchmarks/results/packing_performance_notes.md).",
                          check=in_interval(0.0, 1.0)),
-        "density_scaling": Field(bool, True, "-", "Random packings: GlobalStiffnessTimeStepper with density "
-                                                  "scaling (masses do not enter the statics).",),
+        "density_scaling": Field(bool, False, "-", "Random packings: GlobalStiffnessTimeStepper with density "
+                                                   "scaling (masses do not enter the statics). Off by default: "
+                                                   "YADE 2023.02 gives a grain without contacts (a rattler) a "
+                                                   "near-zero mass, which goes unstable when it is hit.",),
         "shear_probe": Field(bool, False, "-", "Also measure G0 by deviatoric strain probes eps_xx = -eps_yy "
                                                "(walls held) at every level.",),
         "shear_probe_strain": Field(float, 1.0e-5, "-", "Deviatoric probe size: eps_xx = -eps_yy = +-this.",

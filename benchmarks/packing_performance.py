@@ -42,7 +42,7 @@ COLUMNS = ["part", "variant", "n_grains", "law", "levels", "steps", "seconds", "
 def case(grains: int, law: dict | None = None, ranges=None, **packing_table) -> dict:
     return {"case": {"name": "bench"},
             "material": {"poisson_ratio": 0.2},
-            "packing": {"kind": "random", "n_grains": grains, "damping": 0.7, "density_scaling": False,
+            "packing": {"kind": "random", "n_grains": grains, "damping": 0.2, "density_scaling": False,
                         "unbalanced_force_tolerance": 1e-3, "law_residual_tolerance": 1e-2, **packing_table},
             "law": law or {"base": "hertz"},
             "loading": {"probe_relative_size": 1e-2,
@@ -64,22 +64,32 @@ def write(row: dict) -> None:
 
 
 def prep(grains: int, variant: str, **packing_table) -> None:
+    """Cloud -> 1 MPa: first to the prototype's criterion (stress residual and unbalanced force 1e-2), then on
+    to the study's (stress residual 1e-4, unbalanced force 1e-3); one row per criterion."""
     (run,) = expand_sweep(case(grains, **packing_table))
     started = time.perf_counter()
-    steps0 = 0
+    rows = []
     try:
         scene = packing.build_assembly(run)
-        centre = loading.equilibrate(scene, 1e6)
-        status = "ok"
-        steps = scene.preparation["compaction_steps"] + centre.steps
-        porosity = float(scene.servo.porosity)
-        coordination = 2.0 * O.interactions.countReal() / grains
+        steps = scene.preparation["compaction_steps"]
+        for label, tolerance, unbalanced in (("unbalanced<1e-2", 1e-2, 1e-2), ("unbalanced<1e-3", 1e-4, 1e-3)):
+            steps += loading.equilibrate(scene, 1e6, tolerance=tolerance, unbalanced_tolerance=unbalanced).steps
+            rows.append((label, steps, time.perf_counter() - started, O.iter, float(scene.servo.porosity),
+                         2.0 * O.interactions.countReal() / grains, "ok"))
     except Exception as error:  # noqa: BLE001 - a failed variant is a result too
-        status, steps, porosity, coordination = f"failed: {str(error)[:80]}", O.iter - steps0, float("nan"), float("nan")
-    seconds = time.perf_counter() - started
-    write({"part": "prep", "variant": variant, "n_grains": grains, "law": "hertz", "levels": 1, "steps": steps,
-           "seconds": f"{seconds:.1f}", "seconds_per_step_ms": f"{1e3 * seconds / max(O.iter, 1):.3f}",
-           "porosity": f"{porosity:.4f}", "coordination": f"{coordination:.3f}", "status": status})
+        rows.append(("failed", O.iter, time.perf_counter() - started, O.iter, float("nan"), float("nan"),
+                     f"failed: {str(error)[:80]}"))
+    for label, steps, seconds, iterations, porosity, coordination, status in rows:
+        write({"part": "prep", "variant": f"{variant}, seed {run.config['packing']['seed']}, {label}, "
+                                          f"{yade_threads()} thread(s)",
+               "n_grains": grains, "law": "hertz", "levels": 1, "steps": steps, "seconds": f"{seconds:.1f}",
+               "seconds_per_step_ms": f"{1e3 * seconds / max(iterations, 1):.3f}", "porosity": f"{porosity:.4f}",
+               "coordination": f"{coordination:.3f}", "status": status})
+
+
+def yade_threads() -> int:
+    """OpenMP threads of this YADE process (``yade -jN``)."""
+    return int(O.numThreads)
 
 
 def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8) -> None:
@@ -110,11 +120,13 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--part", default="all", choices=("prep", "curve", "laws", "all"))
     parser.add_argument("--grains", type=int, default=1000)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="prep: makeCloud seeds")
     parser.add_argument("--all-variants", action="store_true", help="prep: also walls, damping 0.3, density scaling")
     args = parser.parse_args(argv)
     print(f"# {platform.node()} load {os.getloadavg()}", flush=True)
     if args.part in ("prep", "all"):
-        prep(args.grains, "growth, damping 0.7", compaction="growth")
+        for seed in args.seeds:
+            prep(args.grains, "growth, damping 0.2", compaction="growth", seed=seed)
         if args.all_variants:
             prep(args.grains, "walls, damping 0.7", compaction="walls")
             prep(args.grains, "growth, damping 0.3", compaction="growth", damping=0.3)

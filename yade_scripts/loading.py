@@ -47,7 +47,7 @@ def servo_speed_limit(scene: Scene, target_pa: float) -> float:
     cap = scene.run.config["numerics"]["servo_max_velocity_m_s"]
     force = target_pa * (2.0 * scene.radius_m) ** 2
     overlap = float(scene.law.overlap_from_force(force, scene.radius_m))
-    log_slope = float(scene.law.normal_stiffness(overlap, scene.radius_m)) * overlap / force
+    log_slope = float(scene.law.force_exponent(force, scene.radius_m))
     fraction = 0.1 * min(1.0, 1.5 / max(log_slope, 1e-12))
     return min(cap, fraction * overlap / float(O.dt))
 
@@ -70,6 +70,10 @@ def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,
     set_servo_goal(scene, target_pa)
     if not scene.is_assembly:
         scene.servo.max_vel = servo_speed_limit(scene, target_pa)
+    else:
+        from yade_scripts.packing import match_new_contact_stiffness
+
+        match_new_contact_stiffness(scene, target_pa)
     steps = 0
     unbalanced = 0.0
     while steps < numerics["max_steps_per_level"]:
@@ -77,7 +81,7 @@ def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,
             O.step()
         steps += interval
         law_residual = scene.adapter.update()
-        if scene.is_assembly and scene.adapter.governs_all_contacts and law_residual >= law_tolerance:
+        if scene.is_assembly and law_residual >= law_tolerance:
             # random packings make new contacts between law updates (they start with YADE's own kno):
             # re-impose, take one step so the forces follow, and judge the residual after that
             O.step()

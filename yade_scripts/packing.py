@@ -172,12 +172,12 @@ def fabric(scene, snapshot: ContactSnapshot, box_volume_m3: float) -> dict[str, 
 
 # ------------------------------------------------------------------------------------------ the scene
 
-def _engines(run, is_lattice: bool, frictional: bool):
+def _engines(run, is_lattice: bool, frictional: bool, force_offsets: bool = False):
     from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, Ig2_Box_Sphere_ScGeom,
                               Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
                               Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
 
-    law2 = Law2_ScGeom_MindlinPhys_Mindlin(neverErase=is_lattice)
+    law2 = Law2_ScGeom_MindlinPhys_Mindlin(neverErase=is_lattice, includeAdhesion=force_offsets)
     loop = InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()],
                            [Ip2_FrictMat_FrictMat_MindlinPhys()], [law2])
     engines = [ForceResetter()]
@@ -217,10 +217,64 @@ def estimated_timestep(run, radii: np.ndarray, stress_pa: float) -> float:
 # Servo and integration settings of assemblies, chosen from the measurements in
 # benchmarks/results/packing_performance_notes.md. Fixed here (not read from the environment), so a run
 # cannot depend on settings its sidecar does not record.
-SAFETY = 0.5  # GlobalStiffnessTimeStepper safety coefficient
+WALL_STIFFNESS_RATIO = 1e4  # wall Young's modulus / grain Young's modulus: rigid walls
+SAFETY = 0.8  # GlobalStiffnessTimeStepper safety coefficient for Hertz (YADE's default)
+TIMESTEP_UPDATE_INTERVAL = 100  # steps between GlobalStiffnessTimeStepper updates (it lowers dt at once,
+                                # raises it by 5 % at most per update)
+SERVO_UPDATE_INTERVAL = 10  # steps between the servo's stress and stiffness updates (Hertz-like laws)
+STEEP_LAW_EXPONENT = 1.6  # laws steeper than this somewhere (rough surfaces) get the servo updated every step:
+                          # at 10 steps it hunts around the goal (stress residual stuck near 1e-3)
 COMPACTION_WALL_STEP = 1e-3  # wall travel per step / R
 LOADING_WALL_STEP = 1e-4  # same, between stress levels
 STRESS_DAMPING = 0.25  # TriaxialStressController.stressDamping
+
+
+def largest_force_exponent(law, radii_m: np.ndarray, lowest_pa: float, highest_pa: float) -> float:
+    """max d ln F / d ln delta of ``law`` over the pair forces of a case: from a thousandth of the mean
+    force of the lowest level (the force distribution has a long weak tail) to the highest level's."""
+    mean_diameter = 2.0 * float(np.mean(radii_m))
+    forces = np.geomspace(1e-3 * lowest_pa, highest_pa, 64) * mean_diameter ** 2
+    radius = float(np.mean(radii_m))
+    return float(np.max(law.force_exponent(forces, radius, radius)))
+
+
+def timestep_safety(force_exponent: float) -> float:
+    """GlobalStiffnessTimeStepper's safety coefficient for a law of largest force exponent e.
+
+    The stepper takes each contact's stiffness from Mindlin's kn = 1.5 F/delta (Hertz's tangent), but the
+    law's tangent is e F/delta: a rough surface at light load is up to ~3x stiffer than kn says (e ~ 4.8).
+    The critical step scales as 1/sqrt(k): the safety is scaled by sqrt(1.5 / e).
+    """
+    return SAFETY * min(1.0, math.sqrt(1.5 / force_exponent))
+
+
+def servo_stress_damping(force_exponent: float) -> float:
+    """TriaxialStressController.stressDamping for a law of largest force exponent e.
+
+    The servo moves a wall by (1 - stressDamping) x (force error / sum of the wall contacts' kn), with kn
+    Hertz's tangent; a law stiffer by e/1.5 overshoots by that factor. Keeping the effective gain at
+    YADE's default (1 - 0.25) for Hertz gives 1 - 0.75 x 1.5/e (0.77 for a rough surface at e = 4.8).
+    """
+    return 1.0 - (1.0 - STRESS_DAMPING) * min(1.0, 1.5 / force_exponent)
+
+
+def match_new_contact_stiffness(scene, stress_pa: float) -> None:
+    """Set the grains' YADE Young's modulus so that a contact created at this stress level starts with the
+    law's secant stiffness: E x :meth:`ContactLaw.hertz_secant_ratio` at the level's mean pair force.
+
+    Ip2 gives a new contact Hertz's kno from the materials; the adapter replaces it at the next update.
+    For a rough law at light load Hertz is ~5x too stiff, and the kicks of new contacts keep a packing
+    near jamming from settling. The material modulus is read only by Ip2 (the law, the time step and
+    the records use the case's modulus), so this changes the first steps of new contacts only.
+    """
+    law = scene.law
+    if law.is_stock_hertz:
+        return
+    radius = float(np.mean(scene.radii_m))
+    force = stress_pa * (2.0 * radius) ** 2
+    ratio = float(law.hertz_secant_ratio(force, radius, radius))
+    O.materials[scene.grain_material].young = scene.run.young_modulus_pa * ratio
+    O.materials[scene.wall_material].young = WALL_STIFFNESS_RATIO * scene.run.young_modulus_pa * ratio
 
 
 def build_assembly(run):
@@ -242,27 +296,34 @@ def build_assembly(run):
     grain_material = O.materials.append(FrictMat(young=run.young_modulus_pa, poisson=material["poisson_ratio"],
                                                  density=material["density_kg_m3"],
                                                  frictionAngle=math.radians(preparation_friction)))
-    # Walls: same elastic constants (the adapter imposes the rigid-wall law anyway), no friction.
-    wall_material = O.materials.append(FrictMat(young=run.young_modulus_pa, poisson=material["poisson_ratio"],
+    # Walls: rigid (Young's modulus WALL_STIFFNESS_RATIO x the grains', nu = 0) and frictionless. The adapter
+    # imposes the rigid-wall law anyway, but a wall contact that forms between two law updates starts with
+    # Ip2's default: with grain-like walls that is 2^-1.5 = 0.35 of the law's force, and the jump at the next
+    # update pumps energy into grains flickering at a wall (a limit cycle at low damping); with rigid walls
+    # the default is 2^-0.5 = 0.71 (only YADE's R* = R/2 for a box contact is left).
+    wall_material = O.materials.append(FrictMat(young=WALL_STIFFNESS_RATIO * run.young_modulus_pa, poisson=0.0,
                                                 density=material["density_kg_m3"], frictionAngle=0.0))
     grain_ids = [O.bodies.append(utils.sphere(tuple(centre), float(radius), material=grain_material))
                  for centre, radius in zip(grains.centres_m, grains.radii_m)]
     half_thickness = float(np.max(grains.radii_m))
     wall_ids = _wall_boxes(grains.box_half_size_m, half_thickness, wall_material)
-    adapter = make_law_adapter(law, grain_ids, grains.radii_m, wall_ids)
+    # lateral-extension offsets need the two-constant contact form (LawAdapter.force_offset)
+    adapter = make_law_adapter(law, grain_ids, grains.radii_m, wall_ids, force_offsets=law.lateral_extension)
 
     lowest = min(r["sigma_min_pa"] for r in run.stress_ranges())
     highest = max(r["sigma_max_pa"] for r in run.stress_ranges())
     dt = estimated_timestep(run, grains.radii_m, lowest)
+    exponent = largest_force_exponent(law, grains.radii_m, lowest, highest)
+    servo_interval = 1 if exponent > STEEP_LAW_EXPONENT else SERVO_UPDATE_INTERVAL
     servo = TriaxialStressController(
         wall_left_id=wall_ids[0], wall_right_id=wall_ids[1], wall_bottom_id=wall_ids[2],
         wall_top_id=wall_ids[3], wall_back_id=wall_ids[4], wall_front_id=wall_ids[5],
         thickness=2.0 * half_thickness, internalCompaction=False, stressMask=7,
-        max_vel=COMPACTION_WALL_STEP * float(np.mean(grains.radii_m)) / dt, stiffnessUpdateInterval=1,
-        computeStressStrainInterval=1, stressDamping=STRESS_DAMPING)
-    if not law.is_stock_hertz:
-        servo.stressDamping = config["numerics"]["servo_stress_damping"]
-    engines = _engines(run, is_lattice, frictional)
+        max_vel=COMPACTION_WALL_STEP * float(np.mean(grains.radii_m)) / dt,
+        stiffnessUpdateInterval=servo_interval, computeStressStrainInterval=servo_interval,
+        stressDamping=servo_stress_damping(exponent))  # not numerics.servo_stress_damping: that is the
+    # single grain's, whose servo has the law's own tangent (the per-step hook) and six equal contacts
+    engines = _engines(run, is_lattice, frictional, adapter.force_offsets)
     if is_lattice:
         # the law's per-step tangent hook holds interaction handles: safe only where contacts never vanish
         # (in random packings the collider deletes contacts between law updates; the servo then sees
@@ -272,7 +333,8 @@ def build_assembly(run):
         engines += law_hooks(adapter)
     stepper = None
     if not is_lattice:
-        stepper = GlobalStiffnessTimeStepper(timestepSafetyCoefficient=SAFETY, timeStepUpdateInterval=1,
+        stepper = GlobalStiffnessTimeStepper(timestepSafetyCoefficient=timestep_safety(exponent),
+                                             timeStepUpdateInterval=TIMESTEP_UPDATE_INTERVAL,
                                              densityScaling=packing["density_scaling"], defaultDt=dt, maxDt=dt,
                                              targetDt=dt)
         engines.append(stepper)
@@ -285,7 +347,7 @@ def build_assembly(run):
     scene = Scene(run, law, grain_ids, wall_ids, half_thickness, servo, adapter, float(np.max(grains.radii_m)),
                   is_assembly=True, radii_m=grains.radii_m, radius_by_body=adapter.radius_by_body,
                   grain_index={body: index for index, body in enumerate(grain_ids)},
-                  grain_material=grain_material, timestepper=stepper)
+                  grain_material=grain_material, wall_material=wall_material, timestepper=stepper)
     if is_lattice:
         for grain_a, grain_b in grains.bonds:
             utils.createInteraction(grain_ids[grain_a], grain_ids[grain_b])
@@ -340,6 +402,7 @@ def grow_to_stress(scene, stress_pa: float) -> int:
     servo = scene.servo
     nominal_mean = float(np.mean(scene.radii_m))
     loading.set_servo_goal(scene, stress_pa)
+    match_new_contact_stiffness(scene, stress_pa)
     servo.internalCompaction = True
     servo.maxMultiplier = 1.0 + GROWTH_RATE
     servo.finalMaxMultiplier = 1.0 + GROWTH_RATE / 10.0
@@ -347,7 +410,8 @@ def grow_to_stress(scene, stress_pa: float) -> int:
     interval = 100
     limit = scene.run.config["numerics"]["max_steps_per_level"]
     while steps < limit:
-        O.run(interval, True)
+        for _ in range(interval):  # O.step() from Python: O.run(n, True) costs ~40 ms a call
+            O.step()
         steps += interval
         scene.adapter.update()
         if abs(servo.meanStress / -stress_pa - 1.0) < 0.05 and utils.unbalancedForce() < 0.05:
@@ -384,7 +448,7 @@ def grow_to_stress(scene, stress_pa: float) -> int:
     return steps
 
 
-GROWTH_RATE = 1e-3  # radius multiplier - 1 per radius-control step
+GROWTH_RATE = 2e-3  # radius multiplier - 1 per radius-control step (a tenth of it once the stress is near)
 
 
 # ------------------------------------------------------------------------------------------ per-level records
@@ -411,7 +475,7 @@ def _relax(scene, tolerance: float) -> int:
             O.step()
         steps += numerics["check_interval"]
         law_residual = scene.adapter.update()
-        if scene.adapter.governs_all_contacts:  # new contacts start with YADE's Hertz: re-impose, step, judge
+        if law_residual >= numerics["residual_tolerance"]:  # new contacts start with YADE's kno: re-impose, step
             O.step()
             steps += 1
             law_residual = scene.adapter.update()

@@ -123,6 +123,23 @@ class ContactLaw:
         module, kwargs = self._kernel()
         return module.overlap_from_force(force_n, radius_m, self.young_pa, self.poisson, partner_radius_m, **kwargs)
 
+    def force_exponent(self, force_n: ArrayLike, radius_m: ArrayLike,
+                       partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
+        """Local exponent d ln F / d ln(overlap) = k delta / F at force F [-]: 3/2 for Hertz, larger for a
+        rough surface at light load. A contact's tangent is this / (3/2) times the Hertz tangent
+        1.5 F/delta that YADE's Mindlin law (and its time steppers and servos) assume."""
+        overlap = self.overlap_from_force(force_n, radius_m, partner_radius_m)
+        return self.normal_stiffness(overlap, radius_m, partner_radius_m) * overlap / np.asarray(force_n, float)
+
+    def hertz_secant_ratio(self, force_n: ArrayLike, radius_m: ArrayLike,
+                           partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
+        """F_law / F_Hertz at the overlap where the law carries F [-]: 1 for Hertz, ~0.2 for a rough surface
+        (sigma_s = 0.25 um, R = 1 mm) at 0.1 MPa. YADE gives every new contact Hertz's kno; scaled by this
+        ratio it starts near the law's force instead of several times above it."""
+        overlap = self.overlap_from_force(force_n, radius_m, partner_radius_m)
+        hertz_force = hertz.normal_force(overlap, radius_m, self.young_pa, self.poisson, partner_radius_m)
+        return np.asarray(force_n, float) / hertz_force
+
     def roughness_parameter(self, force_n: ArrayLike, radius_m: ArrayLike,
                             partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
         """GJM alpha = sigma R*/a0^2 at force F (0 for a smooth law): alpha < 0.05 means Hertz-like."""
