@@ -59,6 +59,7 @@ PACKING_COLUMNS: dict[str, str] = {
     "emt_shear_modulus_pa": "Pa",
     "shear_probe_strain": "-",
     "wall_stress_anisotropy": "-",
+    "timestep_s": "s",  # O.dt at the level's equilibrium: GlobalStiffnessTimeStepper's, it follows the stiffness
 }
 
 
@@ -94,6 +95,12 @@ def packing_fields() -> dict[str, Field]:
         "compaction": Field(str, "growth", "-", "Random packings: compact the gas by radius growth in the fixed box "
                                                 "(then rescaled to R) or by the servo walls.",
                             choices=("growth", "walls")),
+        "preparation_law": Field(str, "hertz", "-", "Random packings: contact law while the gas is compacted: "
+                                                   "'hertz' (every law then starts from the same packing of a "
+                                                   "given seed and N, so exponents of different laws compare "
+                                                   "pairwise, without the sample-to-sample scatter) or 'case' "
+                                                   "(the case's own law from the start).",
+                                 choices=("hertz", "case")),
         "unbalanced_force_tolerance": Field(float, 1.0e-4, "-", "Assemblies: equilibrium also needs YADE's "
                                                                 "unbalancedForce below this.",
                                             check=in_interval(1e-14, 1.0)),

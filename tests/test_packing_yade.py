@@ -164,3 +164,35 @@ def test_random_packings_are_seeded_and_reproducible(run_yade, tmp_path):
     # graded: the sand-like mass grading scaled to the mean radius R
     assert result["graded"]["mean_radius"] == pytest.approx(1e-3, rel=1e-9)
     assert result["graded"]["min_ratio"] < 0.75 and result["graded"]["max_ratio"] > 1.25
+
+
+def _timestep_bound(table, sidecar, law, radius_m: float) -> np.ndarray:
+    """sqrt(2) x 0.8 x sqrt(m / k): GlobalStiffnessTimeStepper's step for the lightest grain held by a single
+    contact of the largest force (a grain's stiffness is at least that of its stiffest contact) [s]."""
+    density = sidecar["case"]["material"]["density_kg_m3"]
+    mass = density * 4.0 / 3.0 * np.pi * radius_m ** 3
+    force = table.max_contact_force_ratio * table.mean_contact_force_n
+    stiffness = law.normal_stiffness(law.overlap_from_force(force, radius_m, radius_m), radius_m, radius_m)
+    return np.sqrt(2.0) * 0.8 * np.sqrt(mass / stiffness)
+
+
+def test_time_step_follows_the_contact_stiffness_and_the_smallest_grains(run_case, tmp_path):
+    """Hertz: k ~ F^(1/3), so the stable step falls like sigma'^(-1/6) as the packing stiffens; a wide size
+    distribution (radii 0.4 R .. 1.6 R, a size ratio of 4) is held to the step of its lightest grains."""
+    mono_table, mono_sidecar = only(run_case(SMOKE / "packing_random_smoke.toml"))
+    text = (SMOKE / "packing_random_smoke.toml").read_text().replace(
+        'size_distribution = "mono"', 'size_distribution = "uniform"\nradius_spread = 0.6')
+    wide_case = tmp_path / "packing_random_wide.toml"
+    wide_case.write_text(text)
+    wide_table, wide_sidecar = only(run_case(wide_case))
+    law = load_case(wide_case)[0].contact_law()
+    slope = np.polyfit(np.log(mono_table.effective_stress_pa), np.log(mono_table.timestep_s), 1)[0]
+    assert abs(slope - (-1.0 / 6.0)) < 0.04
+    # never above the stability limit of the stiffest contact on the lightest grain
+    assert (mono_table.timestep_s <= _timestep_bound(mono_table, mono_sidecar, law, 1e-3)).all()
+    assert (wide_table.timestep_s <= _timestep_bound(wide_table, wide_sidecar, law, 0.4e-3)).all()
+    assert (wide_table.timestep_s < 0.7 * mono_table.timestep_s).all()
+    # the wide packing is as well converged and as consistent as the monodisperse one
+    assert (wide_table.unbalanced_force < 1e-3).all() and (wide_table.stress_residual < 1e-4).all()
+    assert (np.abs(wide_table.love_weber_rel_diff) < 2e-3).all()
+    assert np.all(np.isfinite(wide_table.bulk_modulus_pa)) and np.all(np.diff(wide_table.bulk_modulus_pa) > 0)

@@ -21,6 +21,8 @@ from yade import O, pack
 
 from analysis import lattice
 from analysis import packing as packing_schema
+from analysis.contact import law as contact_law
+from yade_scripts.law_adapter import LawAdapter
 
 
 @dataclass
@@ -355,7 +357,14 @@ def build_assembly(run):
             utils.createInteraction(wall_ids[wall], grain_ids[grain])
     set_friction(scene, preparation_friction if not is_lattice else packing["friction_deg"])
     if not is_lattice:
+        case_law, case_adapter = scene.law, scene.adapter
+        if packing["preparation_law"] == "hertz" and not law.is_stock_hertz:
+            # same radius arrays: the growth rescaling must reach the case's adapter too
+            scene.law = contact_law.make_law({"base": "hertz"}, run.young_modulus_pa, material["poisson_ratio"])
+            scene.adapter = LawAdapter(scene.law, set(wall_ids), case_adapter.radius_by_body,
+                                       case_adapter.deformable_by_body)
         compact(scene, packing["preparation_stress_pa"] or lowest)
+        scene.law, scene.adapter = case_law, case_adapter
         set_friction(scene, packing["friction_deg"])
     servo.max_vel = LOADING_WALL_STEP * float(np.mean(grains.radii_m)) / O.dt
     return scene
@@ -570,7 +579,8 @@ def level_record(scene, centre) -> tuple[dict, dict]:
            "love_weber_rel_diff": float(np.trace(love) / 3.0 / wall_stress - 1.0),
            "emt_bulk_modulus_pa": float(emt), "emt_affine_bulk_modulus_pa": affine,
            "shear_modulus_pa": shear, "emt_shear_modulus_pa": float(emt_shear), "shear_probe_strain": gamma,
-           "wall_stress_anisotropy": (max(axis_stress) - min(axis_stress)) / wall_stress}
+           "wall_stress_anisotropy": (max(axis_stress) - min(axis_stress)) / wall_stress,
+           "timestep_s": float(O.dt)}
     detail = {"force_distribution": packing_schema.force_histogram(snapshot.grain_forces),
               "wall_force_distribution": packing_schema.force_histogram(snapshot.wall_forces),
               "love_weber_tensor_pa": love.tolist(), "love_weber_grain_contacts_only_pa": float(np.trace(love_grains) / 3),
