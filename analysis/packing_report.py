@@ -80,7 +80,8 @@ def exponent_table(results) -> pandas.DataFrame:
                    "law": levels.law.iloc[0], "nu": float(levels.poisson_ratio.iloc[0]),
                    "range": f"{stress_range['sigma_min_pa'] / 1e6:g}–{stress_range['sigma_max_pa'] / 1e6:g} MPa",
                    "range_index": int(range_index), "n": fit.exponent, "n_stderr": fit.exponent_stderr,
-                   "n_grains": int(sidecar.get("n_grains", 1))}
+                   "n_grains": int(sidecar.get("n_grains", 1)),
+                   "seed": int(sidecar["case"].get("packing", {}).get("seed", 1))}
             if "emt_bulk_modulus_pa" in levels:
                 ratio = levels.bulk_modulus_pa / levels.emt_bulk_modulus_pa
                 row.update({"K/K_EMT_low": float(ratio.iloc[0]), "K/K_EMT_high": float(ratio.iloc[-1])})
@@ -89,24 +90,64 @@ def exponent_table(results) -> pandas.DataFrame:
 
 
 def poisson_and_roughness_effects(exponents: pandas.DataFrame) -> pandas.DataFrame:
-    """Per packing family, nu and range: n(law) - n(hertz) for the Poisson-corrected and the rough laws."""
-    rows = []
+    """Per packing, nu and range: Delta n = n(law) - n(hertz) for the Poisson-corrected and the rough laws.
+
+    Differences are taken seed by seed (with the Hertz preparation, both laws of one seed start from the
+    same packing, so the difference is paired) and then averaged over the seeds; ``seeds`` says how many,
+    and ``± Δn <law>`` is the standard error of that mean (NaN for one seed).
+    """
     if exponents.empty:
         return pandas.DataFrame()
-    for (family, packing, nu, _), group in exponents.groupby(["family", "packing", "nu", "range"]):
+    exponents = exponents.drop_duplicates(["packing", "seed", "law", "nu", "range"])
+    per_seed = []
+    for (packing, seed, nu, range_label), group in exponents.groupby(["packing", "seed", "nu", "range"]):
         by_law = dict(zip(group.law, group.n))
         if "hertz" not in by_law:
             continue
-        row = {"packing": packing, "nu": nu, "range": group.range.iloc[0], "n_hertz": by_law["hertz"]}
         grain = dict(zip(group.law, group.grain_n - group.grain_n_hertz))
-        for law, n in sorted(by_law.items()):
+        for law, n in by_law.items():
             if law != "hertz":
-                row[f"Δn {law}"] = n - by_law["hertz"]
-                if packing != "single_grain":
-                    row[f"grain Δn {law}"] = grain.get(law, float("nan"))
+                per_seed.append({"packing": packing, "seed": seed, "nu": nu, "range": range_label, "law": law,
+                                 "n_hertz": by_law["hertz"], "dn": n - by_law["hertz"],
+                                 "grain_dn": grain.get(law, float("nan"))})
+        if len(by_law) == 1:
+            per_seed.append({"packing": packing, "seed": seed, "nu": nu, "range": range_label, "law": None,
+                             "n_hertz": by_law["hertz"], "dn": float("nan"), "grain_dn": float("nan")})
+    if not per_seed:
+        return pandas.DataFrame()
+    frame = pandas.DataFrame(per_seed)
+    rows = []
+    for (packing, nu, range_label), group in frame.groupby(["packing", "nu", "range"]):
+        hertz = group.drop_duplicates("seed").n_hertz
+        row = {"packing": packing, "nu": nu, "range": range_label, "seeds": int(hertz.size),
+               "n_hertz": float(hertz.mean())}
+        for law, of_law in group.dropna(subset=["law"]).groupby("law"):
+            row[f"Δn {law}"] = float(of_law.dn.mean())
+            row[f"± Δn {law}"] = float(of_law.dn.std(ddof=1) / np.sqrt(len(of_law))) if len(of_law) > 1 \
+                else float("nan")
+            if packing != "single_grain":
+                row[f"grain Δn {law}"] = float(of_law.grain_dn.mean())
         rows.append(row)
+    result = pandas.DataFrame(rows)
+    return result.sort_values(["range", "nu", "packing"]).reset_index(drop=True)
+
+
+def seed_spread(exponents: pandas.DataFrame) -> pandas.DataFrame:
+    """Sample-to-sample spread of n: for every packing label, law, nu and range run with two seeds or more,
+    the mean, standard deviation and range of n over the seeds, beside the mean fit error of one run."""
+    rows = []
+    if exponents.empty:
+        return pandas.DataFrame()
+    exponents = exponents.drop_duplicates(["packing", "seed", "law", "nu", "range"])
+    for (packing, law, nu, range_label), group in exponents.groupby(["packing", "law", "nu", "range"]):
+        if group.seed.nunique() < 2:
+            continue
+        rows.append({"packing": packing, "N": int(group.n_grains.iloc[0]), "law": law, "nu": nu,
+                     "range": range_label, "seeds": int(group.seed.nunique()), "mean n": float(group.n.mean()),
+                     "std n": float(group.n.std(ddof=1)), "min n": float(group.n.min()), "max n": float(group.n.max()),
+                     "fit stderr (mean)": float(group.n_stderr.mean())})
     frame = pandas.DataFrame(rows)
-    return frame.sort_values(["range", "nu", "packing"]).reset_index(drop=True) if not frame.empty else frame
+    return frame.sort_values(["law", "range", "N"]).reset_index(drop=True) if not frame.empty else frame
 
 
 def answers(exponents: pandas.DataFrame, effects: pandas.DataFrame) -> list[str]:
@@ -116,7 +157,8 @@ def answers(exponents: pandas.DataFrame, effects: pandas.DataFrame) -> list[str]
         return lines
     for range_label, group in effects.groupby("range"):
         for column, name in ((f"Δn {POISSON_LAW}", "Poisson correction (Tatara + lateral extension)"),
-                             ("Δn hertz+rough_power", "roughness (rough_power)")):
+                             ("Δn hertz+rough_power", "roughness (rough_power)"),
+                             ("Δn tatara+rough_power+lateral_extension", "roughness + Poisson correction")):
             if column not in group:
                 continue
             parts = []
@@ -125,8 +167,10 @@ def answers(exponents: pandas.DataFrame, effects: pandas.DataFrame) -> list[str]
                 reference = group.loc[row.Index, "grain " + column] if "grain " + column in group else np.nan
                 if np.isfinite(value):
                     ratio = f", {value / reference:.2f}x" if np.isfinite(reference) and abs(reference) > 1e-3 else ""
-                    parts.append(f"{row.packing} {value:+.4f} (single grain on the same levels {reference:+.4f}"
-                                 f"{ratio})")
+                    error = group.loc[row.Index, "± " + column] if "± " + column in group else np.nan
+                    spread = f" ± {error:.4f} over {group.loc[row.Index, 'seeds']} seeds" if np.isfinite(error) else ""
+                    parts.append(f"{row.packing} {value:+.4f}{spread} (single grain on the same levels "
+                                 f"{reference:+.4f}{ratio})")
             if parts:
                 lines.append(f"* {range_label}, ν = 0.2, {name}: " + "; ".join(parts) + ".")
     if "K/K_EMT_low" in exponents:
@@ -281,6 +325,7 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
     g0.to_csv(buffer, index=False, float_format="%.6g")
     records._atomic_write_text(report_dir / "g0_exponents.csv", buffer.getvalue())  # noqa: SLF001
     effects = poisson_and_roughness_effects(exponents)
+    spread = seed_spread(exponents)
     fabric = fabric_table(results)
     sizes = size_series(results)
     figures = _figures(results, report_dir)
@@ -320,6 +365,13 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
         "From deviatoric strain probes ε_xx = −ε_yy (z walls held), `report/g0_exponents.csv`.\n",
         markdown_table(g0, "{:.4g}") if not g0.empty else "(no run with packing.shear_probe = true)",
     ]
+    if not spread.empty:
+        sections += ["\n### Sample-to-sample spread of n across seeds\n",
+                     "Random packings of the same N and law from different makeCloud seeds "
+                     "(cases/large/packing_seed_spread_*.toml): the spread of n between samples against the fit's "
+                     "own standard error. Differences between laws are paired by seed (same Hertz-prepared "
+                     "packing), which is why their standard errors above are smaller than this spread.\n",
+                     markdown_table(spread, "{:.4g}")]
     if not sizes.empty:
         sections += ["\n### Boundary effects: size series\n",
                      "K0 and n of the first range against N (cases/large/packing_size_series.toml).\n",
