@@ -62,7 +62,7 @@ precision = "{precision}"
 def test_probe_too_small_for_double_is_detected(run_case, tmp_path):
     ((table, sidecar),) = run_case(write_case(tmp_path, "tiny", TINY_PROBE.format(precision="double"))).values()
     assert (table.bulk_modulus_rel_uncertainty > 1e-4).all()
-    assert any("probe too small" in warning for warning in sidecar["warnings"])
+    assert any("may be off by" in warning and "float128" in warning for warning in sidecar["warnings"])
     run = load_case(tmp_path / "tiny.toml")[0]
     exact = [single_grain.tangent_bulk_modulus(run.contact_law(), s, 1e-3) for s in table.effective_stress_pa]
     error = np.abs(table.bulk_modulus_pa / exact - 1)

@@ -60,6 +60,7 @@ class LawAdapter:
         # Non-Hertz laws also give the servo their own tangent stiffness (see module docstring).
         self.needs_tangent_servo = not law.is_stock_hertz
         self._wall_tangent_ratios: list[tuple[object, float]] = []
+        self.stress_weighted_residual = 0.0  # of the last update (see weighted_law_residual)
 
     def governed_interactions(self) -> list:
         """The real interactions the law governs, fetched without a Python pass over virtual ones: for
@@ -112,10 +113,12 @@ class LawAdapter:
         contacts = self.gather()
         if not contacts.interactions:
             self._wall_tangent_ratios = []
+            self.stress_weighted_residual = 0.0
             return 0.0
         law_overlap = self.law_overlaps(contacts)
         target = self.law.normal_force(law_overlap, contacts.radius_m, contacts.partner_radius_m)
         residual = law_residual(contacts.yade_force_n, target)
+        self.stress_weighted_residual = weighted_law_residual(contacts.yade_force_n, target)
         positive = contacts.overlap_m > 0
         # kno only scales un^(3/2); at un <= 0 any finite value is harmless, keep the old one.
         kno = np.zeros_like(target)
@@ -181,3 +184,12 @@ def law_residual(yade_force_n: np.ndarray, target_force_n: np.ndarray) -> float:
     if not np.any(loaded):
         return 0.0
     return float(np.max(np.abs(yade_force_n - target_force_n)) / np.mean(target_force_n[loaded]))
+
+
+def weighted_law_residual(yade_force_n: np.ndarray, target_force_n: np.ndarray) -> float:
+    """sum |F_yade - F_law| / sum F_law: a bound on the relative error of any stress these contacts carry
+    (wall force, Love-Weber), which a single flickering contact barely moves (0 when none carry force)."""
+    total = float(np.sum(target_force_n[target_force_n > 0]))
+    if total <= 0:
+        return 0.0
+    return float(np.sum(np.abs(yade_force_n - target_force_n)) / total)

@@ -28,6 +28,7 @@ class Equilibrium:
     stress_residual: float
     law_residual: float
     unbalanced_force: float = 0.0
+    law_stress_residual: float = 0.0  # force-weighted law residual (LawAdapter.stress_weighted_residual)
 
 
 def set_servo_goal(scene: Scene, target_pa: float) -> None:
@@ -94,7 +95,8 @@ def equilibrate(scene: Scene, target_pa: float, tolerance: float | None = None,
                 unbalanced = float(utils.unbalancedForce())
                 if not unbalanced < unbalanced_tolerance:
                     continue
-            return Equilibrium(target_pa, state, steps, residual, law_residual, unbalanced)
+            return Equilibrium(target_pa, state, steps, residual, law_residual, unbalanced,
+                               scene.adapter.stress_weighted_residual)
     raise EquilibriumNotReached(
         f"{scene.run.run_id}: no equilibrium at {target_pa:.6g} Pa after {steps} steps "
         f"(stress residual {residual:.3g}, law residual {law_residual:.3g}, unbalanced force {unbalanced:.3g}; "

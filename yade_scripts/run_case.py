@@ -66,7 +66,7 @@ def level_row(run: Run, scene, range_index: int, level_index: int, target: float
         "bulk_modulus_pa": result.bulk_modulus_pa,
         "bulk_modulus_rel_uncertainty": probes.modulus_relative_uncertainty(
             float(result.low.state.effective_stress_pa), float(result.high.state.effective_stress_pa),
-            result.probe_volumetric_strain, epsilon, max(result.low.law_residual, result.high.law_residual),
+            result.probe_volumetric_strain, epsilon, law_error(scene, result),
             probes.force_rounding(epsilon, position_scale, approach)),
         "probe_low_stress_pa": float(result.low.state.effective_stress_pa),
         "probe_high_stress_pa": float(result.high.state.effective_stress_pa),
@@ -75,6 +75,14 @@ def level_row(run: Run, scene, range_index: int, level_index: int, target: float
         "stress_residual": max(e.stress_residual for e in (result.low, centre, result.high)),
         "law_residual": max(e.law_residual for e in (result.low, centre, result.high)),
     }
+
+
+def law_error(scene, result: loading.LevelResult) -> float:
+    """Relative force error of the law in the probe stresses: the largest contact's for one grain (six equal
+    contacts), the force-weighted one for an assembly (a stress sums many contacts)."""
+    if scene.is_assembly:
+        return max(result.low.law_stress_residual, result.high.law_stress_residual)
+    return max(result.low.law_residual, result.high.law_residual)
 
 
 def level_warnings(run: Run, scene, row: dict) -> list[str]:
@@ -86,8 +94,9 @@ def level_warnings(run: Run, scene, row: dict) -> list[str]:
     limit = run.config["numerics"]["modulus_uncertainty_warning"]
     if row["bulk_modulus_rel_uncertainty"] > limit:
         warnings.append(f"K0 at sigma'={row['sigma_target_pa']:.4g} Pa may be off by up to "
-                        f"{row['bulk_modulus_rel_uncertainty']:.2g} (probe too small for {yade.config.highPrecisionName}; "
-                        f"raise loading.probe_relative_size or use numerics.precision = 'float128')")
+                        f"{row['bulk_modulus_rel_uncertainty']:.2g} (rounding in {yade.config.highPrecisionName} and "
+                        f"the law residual {row['law_residual']:.2g} against the probe size: raise "
+                        f"loading.probe_relative_size, tighten the tolerances or use numerics.precision = 'float128')")
     return warnings
 
 
