@@ -255,19 +255,72 @@ def write_report(frame: pandas.DataFrame, report_dir: Path, header: str) -> None
         sections += [f"## Pareto front ({error} against wall time)\n",
                      markdown_table(front[["group", "value", "error_K0", "error_n", "error_n_same_grid",
                                            "wall_seconds"]].reset_index(drop=True), "{:.3g}"), ""]
+    sections += packing_sections(report_dir)
     write_text_atomic(report_dir / "accuracy_cost.md", "\n".join(sections) + "\n")
+
+
+PACKING_CSV = ROOT / "benchmarks" / "results" / "accuracy_cost_packing.csv"
+
+
+def packing_sections(report_dir: Path) -> list[str]:
+    """The ~1000-sphere packing part, from benchmarks/results/accuracy_cost_packing.csv (if it exists)."""
+    if not PACKING_CSV.exists():
+        return ["# What accuracy costs: a packing\n",
+                "(not measured yet: `yade -n -x benchmarks/accuracy_cost_packing.py`)\n"]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from analysis.tables import markdown_table
+
+    frame = pandas.read_csv(PACKING_CSV)
+    grains = int(frame.n_grains.iloc[0])
+    figure, axis = plt.subplots(figsize=(5.5, 4))
+    for (group, law), part in frame[frame.group != "reference"].groupby(["group", "law"], sort=False):
+        axis.loglog(part.wall_seconds, part.error_K0.clip(lower=1e-6), "o-", ms=4, label=f"{group} ({law})")
+    axis.set_xlabel("wall time of the probed level [s]")
+    axis.set_ylabel("|K0 / K0_ref - 1|")
+    axis.grid(True, which="both", lw=0.3)
+    axis.legend(fontsize=6)
+    figure.tight_layout()
+    figure_path = report_dir / "accuracy_cost_packing.png"
+    figure.savefig(figure_path, dpi=130)
+    plt.close(figure)
+    sections = [
+        f"# What accuracy costs: a packing of {grains} spheres\n",
+        "Generated from `benchmarks/results/accuracy_cost_packing.csv` (`benchmarks/accuracy_cost_packing.py`, see "
+        "its docstring). One random frictionless packing (seed 1, ν = 0.2) prepared once at 1 MPa; each row starts "
+        "from that same state and probes K0 at 1 MPa with one setting changed from the study defaults (stress "
+        "residual 1e-4, unbalanced force 1e-3, Δ = 1e-2, damping 0.2, time-step safety 0.8). Error: against the "
+        "tightest run of the same law (1e-6 / 1e-5, Δ = 1e-3). Cost: wall time and steps of the probed level on "
+        f"{int(frame.threads.iloc[0])} thread(s), load average {frame.load_average.median():.1f}.\n",
+        "![packing accuracy against cost](accuracy_cost_packing.png)\n",
+    ]
+    columns = ["value", "error_K0", "error_overlap", "probe_volumetric_strain", "steps", "wall_seconds", "status"]
+    for (group, law), part in frame.groupby(["group", "law"], sort=False):
+        sections += [f"## {group} ({law})\n", markdown_table(part[columns].reset_index(drop=True), "{:.3g}"), ""]
+    return sections
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="every other value of each sweep")
+    parser.add_argument("--report-only", action="store_true",
+                        help="rewrite report/accuracy_cost.md from the recorded CSVs without running anything")
     args = parser.parse_args()
+    out = ROOT / "benchmarks" / "results" / "accuracy_cost.csv"
+    if args.report_only:
+        frame = pandas.read_csv(out, keep_default_na=False, na_values=[""])
+        header = (open(ROOT / "report" / "accuracy_cost.md").read().splitlines()[1:3] or [""])
+        write_report(frame, ROOT / "report", next((line for line in header if line.strip()), ""))
+        print("wrote report/accuracy_cost.md")
+        return
     header = (f"Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} at commit "
               f"{records.git_commit()['commit'][:10]} on {os.cpu_count()} cores (load average "
               f"{os.getloadavg()[0]:.1f} at the start: wall times are indicative, step counts exact).")
     with tempfile.TemporaryDirectory() as folder:
         frame = run_plan(experiments(args.quick), Path(folder))
-    out = ROOT / "benchmarks" / "results" / "accuracy_cost.csv"
     records.write_rows_atomic(out, frame.to_dict("records"), list(frame.columns))
     write_report(frame, ROOT / "report", header)
     print(f"wrote {out} and report/accuracy_cost.md")
