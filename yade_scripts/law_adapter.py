@@ -43,6 +43,9 @@ class ContactArrays:
     normals: np.ndarray
 
 
+SELF_CONSISTENT_ITERATIONS = 8  # at most, per update, of the lateral-extension coupling
+
+
 class LawAdapter:
     """Keeps every governed interaction's ``kno`` consistent with ``law``."""
 
@@ -92,17 +95,39 @@ class LawAdapter:
             normals[index] = (float(normal[0]), float(normal[1]), float(normal[2]))
         return ContactArrays(interactions, overlap, radius, partner, force, body1, body2, normals)
 
-    def law_overlaps(self, contacts: ContactArrays) -> np.ndarray:
-        """Overlap [m] at which the pair law is evaluated: geometric, plus lateral-extension offsets."""
+    def law_overlaps(self, contacts: ContactArrays, forces_n: np.ndarray | None = None) -> np.ndarray:
+        """Overlap [m] at which the pair law is evaluated: geometric, plus the lateral-extension offsets that
+        the contact forces ``forces_n`` (default: YADE's current ones) give."""
         overlap = contacts.overlap_m
         if self.law.lateral_extension:
             from analysis.contact import lateral_extension
 
             overlap = overlap + lateral_extension.contact_offsets(
-                contacts.body1, contacts.body2, contacts.normals, contacts.yade_force_n,
+                contacts.body1, contacts.body2, contacts.normals,
+                contacts.yade_force_n if forces_n is None else forces_n,
                 self.radius_by_body, self.deformable_by_body, self.law.young_pa, self.law.poisson,
                 source=self.law.lateral_extension_source)
         return overlap
+
+    def self_consistent_forces(self, contacts: ContactArrays, law_overlap: np.ndarray,
+                               target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fixed point F = F_law(u + offsets(F)) at the current geometry (lateral extension only).
+
+        The offsets of a contact depend on the forces at the grains' other contacts; imposing forces computed
+        from YADE's previous ones leaves the coupling one iteration behind at every update, which at high
+        stress kept the law residual near its tolerance. A few vectorised iterations here cost nothing
+        beside the gather (the coupling contracts by ~nu sigma/E per iteration).
+        """
+        if not self.law.lateral_extension:
+            return law_overlap, target
+        for _ in range(SELF_CONSISTENT_ITERATIONS):
+            law_overlap = self.law_overlaps(contacts, target)
+            updated = self.law.normal_force(law_overlap, contacts.radius_m, contacts.partner_radius_m)
+            change = np.max(np.abs(updated - target)) / max(float(np.mean(np.abs(target))), 1e-300)
+            target = updated
+            if change < 1e-12:
+                break
+        return law_overlap, target
 
     def target_forces(self, contacts: ContactArrays) -> np.ndarray:
         """Force [N] the law gives each contact at its overlap (plus lateral-extension offsets)."""
@@ -119,6 +144,7 @@ class LawAdapter:
         target = self.law.normal_force(law_overlap, contacts.radius_m, contacts.partner_radius_m)
         residual = law_residual(contacts.yade_force_n, target)
         self.stress_weighted_residual = weighted_law_residual(contacts.yade_force_n, target)
+        law_overlap, target = self.self_consistent_forces(contacts, law_overlap, target)
         positive = contacts.overlap_m > 0
         # kno only scales un^(3/2); at un <= 0 any finite value is harmless, keep the old one.
         kno = np.zeros_like(target)
