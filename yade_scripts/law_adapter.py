@@ -122,16 +122,25 @@ class LawAdapter:
             return law_overlap, target
         for _ in range(SELF_CONSISTENT_ITERATIONS):
             law_overlap = self.law_overlaps(contacts, target)
-            updated = self.law.normal_force(law_overlap, contacts.radius_m, contacts.partner_radius_m)
+            updated = self.contact_forces(contacts, law_overlap)
             change = np.max(np.abs(updated - target)) / max(float(np.mean(np.abs(target))), 1e-300)
             target = updated
             if change < 1e-12:
                 break
         return law_overlap, target
 
+    def contact_forces(self, contacts: ContactArrays, law_overlap: np.ndarray) -> np.ndarray:
+        """Law force [N] at ``law_overlap``, zero where the spheres do not overlap geometrically.
+
+        The lateral-extension offset corrects the overlap of an existing contact; a pair whose gap is smaller
+        than the offset (a bulge reaching a neighbour) is no contact in YADE and can carry no force, so it
+        must not count in the law residual either (at 100 MPa such pairs kept it above its tolerance)."""
+        force = self.law.normal_force(law_overlap, contacts.radius_m, contacts.partner_radius_m)
+        return np.where(contacts.overlap_m > 0, force, 0.0)
+
     def target_forces(self, contacts: ContactArrays) -> np.ndarray:
         """Force [N] the law gives each contact at its overlap (plus lateral-extension offsets)."""
-        return self.law.normal_force(self.law_overlaps(contacts), contacts.radius_m, contacts.partner_radius_m)
+        return self.contact_forces(contacts, self.law_overlaps(contacts))
 
     def update(self) -> float:
         """Re-impose the law on every governed contact; returns the law residual before the update."""
@@ -141,7 +150,7 @@ class LawAdapter:
             self.stress_weighted_residual = 0.0
             return 0.0
         law_overlap = self.law_overlaps(contacts)
-        target = self.law.normal_force(law_overlap, contacts.radius_m, contacts.partner_radius_m)
+        target = self.contact_forces(contacts, law_overlap)
         residual = law_residual(contacts.yade_force_n, target)
         self.stress_weighted_residual = weighted_law_residual(contacts.yade_force_n, target)
         law_overlap, target = self.self_consistent_forces(contacts, law_overlap, target)
