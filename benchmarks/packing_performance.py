@@ -92,9 +92,9 @@ def yade_threads() -> int:
     return int(O.numThreads)
 
 
-def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8) -> None:
+def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8, damping: float = 0.2) -> None:
     ranges = [{"sigma_min_pa": low, "sigma_max_pa": high, "n_levels": levels}]
-    (run,) = expand_sweep(case(grains, law=law, ranges=ranges))
+    (run,) = expand_sweep(case(grains, law=law, ranges=ranges, damping=damping))
     started = time.perf_counter()
     scene = packing.build_assembly(run)
     steps = scene.preparation["compaction_steps"]
@@ -121,6 +121,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--part", default="all", choices=("prep", "curve", "laws", "all"))
     parser.add_argument("--grains", type=int, default=1000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="prep: makeCloud seeds")
+    parser.add_argument("--law-grains", type=int, default=300, help="laws: packing size of the law comparison")
     parser.add_argument("--all-variants", action="store_true", help="prep: also walls, damping 0.3, density scaling")
     args = parser.parse_args(argv)
     print(f"# {platform.node()} load {os.getloadavg()}", flush=True)
@@ -132,9 +133,12 @@ def main(argv: list[str]) -> int:
             prep(args.grains, "growth, damping 0.3", compaction="growth", damping=0.3)
             prep(args.grains, "growth, damping 0.7, density scaling", compaction="growth", density_scaling=True)
     if args.part in ("laws", "all"):
-        for law in ({"base": "hertz"}, {"base": "tatara", "lateral_extension": True},
-                    {"base": "hertz", "roughness": "rough_power"}):
-            curve(200, law, 5, "laws: N=200, 5 levels 0.1-100 MPa")
+        # the study cases' damping: 0.2, and 0.7 for the rough laws (which do not settle at 0.2)
+        for law, damping in (({"base": "hertz"}, 0.2), ({"base": "tatara", "lateral_extension": True}, 0.2),
+                             ({"base": "hertz", "roughness": "rough_power"}, 0.7),
+                             ({"base": "tatara", "roughness": "rough_power", "lateral_extension": True}, 0.7)):
+            curve(args.law_grains, law, 5, f"laws: N={args.law_grains}, 5 levels 0.1-100 MPa, damping {damping:g}",
+                  damping=damping)
     if args.part in ("curve", "all"):
         curve(args.grains, {"base": "hertz"}, 20, f"curve: 20 levels 0.1-100 MPa")
     return 0
