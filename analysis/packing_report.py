@@ -245,6 +245,48 @@ def size_series(results) -> pandas.DataFrame:
     return frame.sort_values(["packing", "N"]).reset_index(drop=True) if not frame.empty else frame
 
 
+DELTA_LAWS = (POISSON_LAW, "hertz+rough_power", "tatara+rough_power+lateral_extension")
+
+
+def delta_n_figure(effects: pandas.DataFrame, report_dir: Path) -> Path | None:
+    """Delta n = n(law) - n(hertz) per packing at nu = 0.2 (bars, with the seed standard error where there is
+    one) beside the analytic single grain's Delta n on the same levels (black ticks), one panel per range."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if effects.empty:
+        return None
+    chosen = effects[np.isclose(effects.nu, 0.2)]
+    ranges = sorted(chosen.range.unique())
+    if not ranges:
+        return None
+    figure, axes = plt.subplots(1, len(ranges), figsize=(5.5 * len(ranges), 4), squeeze=False)
+    width = 0.8 / len(DELTA_LAWS)
+    for axis, range_label in zip(axes[0], ranges):
+        part = chosen[chosen.range == range_label].reset_index(drop=True)
+        x = np.arange(len(part))
+        for index, law in enumerate(DELTA_LAWS):
+            column = f"Δn {law}"
+            if column not in part:
+                continue
+            offset = (index - (len(DELTA_LAWS) - 1) / 2) * width
+            error = part.get(f"± {column}", pandas.Series(np.nan, index=part.index)).fillna(0.0)
+            axis.bar(x + offset, part[column], width, yerr=error, capsize=2, label=law)
+            grain = part.get(f"grain {column}")
+            if grain is not None:
+                axis.plot(x + offset, grain, "k_", ms=12, mew=2)
+        axis.set_xticks(x)
+        axis.set_xticklabels(part.packing, rotation=30, ha="right", fontsize=7)
+        axis.axhline(0.0, color="0.5", lw=0.5)
+        axis.set_title(f"{range_label}, ν = 0.2 (black: single grain, same levels)", fontsize=8)
+        axis.set_ylabel("Δn = n(law) − n(Hertz)")
+        axis.grid(True, axis="y", lw=0.3)
+    axes[0][0].legend(fontsize=6)
+    return _save(figure, report_dir / "packing_delta_n.png")
+
+
 def _figures(results, report_dir: Path) -> list[Path]:
     import matplotlib
 
@@ -329,6 +371,9 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
     fabric = fabric_table(results)
     sizes = size_series(results)
     figures = _figures(results, report_dir)
+    delta_figure = delta_n_figure(effects, report_dir)
+    if delta_figure is not None:
+        figures.insert(0, delta_figure)
     columns = ["packing", "law", "nu", "range", "n", "n_stderr", "rearranged_levels"] + [
         c for c in ("K/K_EMT_low", "K/K_EMT_high") if c in exponents]
     summary = answers(exponents, effects)
