@@ -196,3 +196,23 @@ def test_time_step_follows_the_contact_stiffness_and_the_smallest_grains(run_cas
     assert (wide_table.unbalanced_force < 1e-3).all() and (wide_table.stress_residual < 1e-4).all()
     assert (np.abs(wide_table.love_weber_rel_diff) < 2e-3).all()
     assert np.all(np.isfinite(wide_table.bulk_modulus_pa)) and np.all(np.diff(wide_table.bulk_modulus_pa) > 0)
+
+
+def test_laws_start_from_the_same_hertz_prepared_packing(run_case, tmp_path):
+    """packing.preparation_law = 'hertz': a custom-law run compacts the gas exactly as the Hertz run of the
+    same seed (same steps, same porosity), so differences in n between the laws are paired."""
+    base = (SMOKE / "packing_random_smoke.toml").read_text()
+    poisson_case = tmp_path / "packing_random_poisson.toml"
+    poisson_case.write_text(base.replace('base = "hertz"', LAWS["tatara+lateral_extension"])
+                            .replace("unbalanced_force_tolerance = 1.0e-3", "unbalanced_force_tolerance = 3.0e-3\n"
+                                     "law_residual_tolerance = 1.0e-2"))
+    hertz_table, hertz_sidecar = only(run_case(SMOKE / "packing_random_smoke.toml"))
+    poisson_table, poisson_sidecar = only(run_case(poisson_case))
+    hertz_prep, poisson_prep = hertz_sidecar["packing_preparation"], poisson_sidecar["packing_preparation"]
+    assert poisson_prep["growth_steps"] == hertz_prep["growth_steps"] > 0
+    assert poisson_prep["porosity_after_compaction"] == hertz_prep["porosity_after_compaction"]
+    assert poisson_sidecar["law"] == "tatara+lateral_extension"
+    # and the coupled law converged at every level, its force-weighted residual within the tolerance
+    assert (poisson_table.law_residual < 1e-2).all() and (poisson_table.stress_residual < 1e-4).all()
+    # the lateral extension stiffens the packing at every level, as it stiffens one grain
+    assert (poisson_table.bulk_modulus_pa.to_numpy() > hertz_table.bulk_modulus_pa.to_numpy()).all()

@@ -207,13 +207,26 @@ def set_friction(scene, friction_deg: float) -> None:
             state.angVel = state.angVel * 0.0
 
 
-def estimated_timestep(run, radii: np.ndarray, stress_pa: float) -> float:
-    """sqrt(m / 6k) of the lightest grain with a pair stiffness at contact force sigma (2R)^2 [s]."""
+def estimated_timestep(run, radii: np.ndarray, stress_pa: float, law=None) -> float:
+    """sqrt(m / 6k) of the lightest grain with a pair stiffness of ``law`` (default: the case's) at contact
+    force sigma (2R)^2 [s]."""
     from yade_scripts.scene import law_timestep
 
     radius = float(np.min(radii))
     force = stress_pa * (2.0 * float(np.mean(radii))) ** 2
-    return law_timestep(run, run.contact_law(), radii, force, radius, contacts=6.0)
+    return law_timestep(run, law or run.contact_law(), radii, force, radius, contacts=6.0)
+
+
+def apply_law_settings(scene, law, lowest_pa: float, highest_pa: float) -> None:
+    """Servo and time-stepper settings that follow the law (its largest force exponent): set for the
+    preparation law while compacting, then for the case's law."""
+    exponent = largest_force_exponent(law, scene.radii_m, lowest_pa, highest_pa)
+    interval = 1 if exponent > STEEP_LAW_EXPONENT else SERVO_UPDATE_INTERVAL
+    servo = scene.servo
+    servo.stiffnessUpdateInterval = servo.computeStressStrainInterval = interval
+    servo.stressDamping = servo_stress_damping(exponent)
+    if scene.timestepper is not None:
+        scene.timestepper.timestepSafetyCoefficient = timestep_safety(exponent)
 
 
 # Servo and integration settings of assemblies, chosen from the measurements in
@@ -366,8 +379,16 @@ def build_assembly(run):
             scene.law = contact_law.make_law({"base": "hertz"}, run.young_modulus_pa, material["poisson_ratio"])
             scene.adapter = LawAdapter(scene.law, set(wall_ids), case_adapter.radius_by_body,
                                        case_adapter.deformable_by_body)
+            # every setting of the compaction from the Hertz law: the same steps as the Hertz run of the seed
+            apply_law_settings(scene, scene.law, lowest, highest)
+            stepper.defaultDt = stepper.maxDt = stepper.targetDt = estimated_timestep(run, grains.radii_m, lowest,
+                                                                                      scene.law)
+            O.dt = stepper.defaultDt * config["numerics"]["timestep_factor"]
+            servo.max_vel = COMPACTION_WALL_STEP * float(np.mean(grains.radii_m)) / stepper.defaultDt
         compact(scene, packing["preparation_stress_pa"] or lowest)
         scene.law, scene.adapter = case_law, case_adapter
+        apply_law_settings(scene, law, lowest, highest)
+        stepper.maxDt = dt
         set_friction(scene, packing["friction_deg"])
     servo.max_vel = LOADING_WALL_STEP * float(np.mean(grains.radii_m)) / O.dt
     return scene
