@@ -83,3 +83,36 @@ def test_float128_build_recovers_the_tiny_probe(run_yade, tmp_path):
     exact = [single_grain.tangent_bulk_modulus(run.contact_law(), s, 1e-3) for s in table.effective_stress_pa]
     # limited by the double-precision analytic tangent itself, not by the DEM
     np.testing.assert_allclose(table.bulk_modulus_pa, exact, rtol=1e-11)
+
+
+def test_rough_transition_with_lateral_extension_at_nu_049_up_to_200_mpa(run_case, tmp_path):
+    """A rough surface (Tatara + rough_power + lateral extension) at nu = 0.49 from 1 kPa, where the
+    asperities carry the load and the law is steep, through the transition to Hertz-like contact, up to
+    200 MPa, where the lateral coupling is strongest: converged, monotone, equal to the analytic grain."""
+    case = write_case(tmp_path, "rough_transition", """
+[material]
+poisson_ratio = 0.49
+[law]
+base = "tatara"
+roughness = "rough_power"
+lateral_extension = true
+[[loading.ranges]]
+sigma_min_pa = 1.0e3
+sigma_max_pa = 2.0e8
+n_levels = 9
+""")
+    ((table, sidecar),) = run_case(case).values()
+    assert np.isfinite(table.select_dtypes("number").to_numpy()).all()
+    assert (np.diff(table.wall_approach_m) > 0).all() and (np.diff(table.bulk_modulus_pa) > 0).all()
+    assert (table.stress_residual < 1e-9).all() and (table.law_residual < 1e-9).all()
+    assert (table.wall_force_n > 0).all()  # no tensile or lost contact
+    run = load_case(case)[0]
+    law = run.contact_law()
+    curve = single_grain.reference_curve(law, table.sigma_target_pa, 1e-3, 1e-3)
+    np.testing.assert_allclose(table.bulk_modulus_pa, curve["bulk_modulus_pa"], rtol=1e-5)
+    # the levels span the transition: rough at the bottom (GJM alpha > 0.05), Hertz-like at the top
+    alpha = law.roughness_parameter(table.wall_force_n.to_numpy(), 1e-3)
+    assert alpha[0] > 0.05 > alpha[-1]
+    # the local exponent falls from the rough regime toward Hertz's 1/3 across it
+    local = np.diff(np.log(table.bulk_modulus_pa)) / np.diff(np.log(table.effective_stress_pa))
+    assert local[0] > 0.45 and local[-1] < 0.45
