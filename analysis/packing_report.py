@@ -233,7 +233,10 @@ def fabric_table(results) -> pandas.DataFrame:
 def size_series(results) -> pandas.DataFrame:
     rows = []
     for table, sidecar in results:
-        if not sidecar.get("case_name", "").startswith("packing_size_series"):
+        name = sidecar.get("case_name", "")
+        # the seed-spread Hertz runs of seed 1 are the same packings (mono, Hertz, nu = 0.2) at N = 100, 300, 1000
+        seed_one = name == "packing_seed_spread_hertz" and sidecar["case"]["packing"]["seed"] == 1
+        if not (name.startswith("packing_size_series") or seed_one):
             continue
         first = table[table.range_index == 0]
         fit = fit_power_law(first.effective_stress_pa, first.bulk_modulus_pa)
@@ -242,7 +245,9 @@ def size_series(results) -> pandas.DataFrame:
                      "K0 near 1 MPa [MPa]": at.bulk_modulus_pa / 1e6, "K/K_EMT": at.bulk_modulus_pa / at.emt_bulk_modulus_pa,
                      "wall contacts": at.wall_contact_fraction, "porosity": at.porosity})
     frame = pandas.DataFrame(rows)
-    return frame.sort_values(["packing", "N"]).reset_index(drop=True) if not frame.empty else frame
+    if frame.empty:
+        return frame
+    return frame.drop_duplicates(["packing", "N"]).sort_values("N").reset_index(drop=True)
 
 
 DELTA_LAWS = (POISSON_LAW, "hertz+rough_power", "tatara+rough_power+lateral_extension")
@@ -419,7 +424,8 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
                      markdown_table(spread, "{:.4g}")]
     if not sizes.empty:
         sections += ["\n### Boundary effects: size series\n",
-                     "K0 and n of the first range against N (cases/large/packing_size_series.toml).\n",
+                     "K0 and n of the first range against N (cases/large/packing_size_series.toml, and seed 1 "
+                     "of cases/large/packing_seed_spread_hertz.toml).\n",
                      markdown_table(sizes, "{:.4g}")]
     sections += ["\n### Figures\n", *[f"![{path.stem}]({path.name})\n" for path in figures]]
     return sections
