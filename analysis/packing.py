@@ -104,8 +104,9 @@ def packing_fields() -> dict[str, Field]:
         "unbalanced_force_tolerance": Field(float, 1.0e-4, "-", "Assemblies: equilibrium also needs YADE's "
                                                                 "unbalancedForce below this.",
                                             check=in_interval(1e-14, 1.0)),
-        "law_residual_tolerance": Field(float, 0.0, "-", "Assemblies: law-residual tolerance of the equilibrium "
-                                                         "test; 0 means numerics.residual_tolerance. Random packings "
+        "law_residual_tolerance": Field(float, 0.0, "-", "Assemblies: tolerance of the equilibrium test's "
+                                                         "force-weighted law residual sum|F_yade - F_law| / sum F_law; "
+                                                         "0 means numerics.residual_tolerance. Random packings "
                                                          "with custom laws need a looser one: contacts keep forming "
                                                          "and a new contact carries YADE's Hertz until the next "
                                                          "law update.", check=in_interval(0.0, 1.0)),
