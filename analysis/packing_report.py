@@ -26,6 +26,7 @@ from analysis.tables import markdown_table
 G0_COLUMNS = ["packing", "law", "nu", "sigma_min_Pa", "sigma_max_Pa", "n_levels", "m", "m_stderr", "r2",
               "n", "G0_over_K0_at_sigma_min", "G0_over_G_EMT_at_sigma_min"]
 POISSON_LAW = "tatara+lateral_extension"
+DELTA_LAWS = (POISSON_LAW, "hertz+rough_power", "tatara+rough_power+lateral_extension")  # against Hertz
 REARRANGEMENT_RATIO = 0.3  # K_DEM / K_EMT below this: the packing rearranged during the probe
 
 
@@ -106,13 +107,10 @@ def poisson_and_roughness_effects(exponents: pandas.DataFrame) -> pandas.DataFra
             continue
         grain = dict(zip(group.law, group.grain_n - group.grain_n_hertz))
         for law, n in by_law.items():
-            if law != "hertz":
+            if law in DELTA_LAWS:
                 per_seed.append({"packing": packing, "seed": seed, "nu": nu, "range": range_label, "law": law,
                                  "n_hertz": by_law["hertz"], "dn": n - by_law["hertz"],
                                  "grain_dn": grain.get(law, float("nan"))})
-        if len(by_law) == 1:
-            per_seed.append({"packing": packing, "seed": seed, "nu": nu, "range": range_label, "law": None,
-                             "n_hertz": by_law["hertz"], "dn": float("nan"), "grain_dn": float("nan")})
     if not per_seed:
         return pandas.DataFrame()
     frame = pandas.DataFrame(per_seed)
@@ -248,9 +246,6 @@ def size_series(results) -> pandas.DataFrame:
     if frame.empty:
         return frame
     return frame.drop_duplicates(["packing", "N"]).sort_values("N").reset_index(drop=True)
-
-
-DELTA_LAWS = (POISSON_LAW, "hertz+rough_power", "tatara+rough_power+lateral_extension")
 
 
 def delta_n_figure(effects: pandas.DataFrame, report_dir: Path) -> Path | None:
