@@ -254,6 +254,8 @@ def build_report(results_dir: Path, report_dir: Path) -> pandas.DataFrame:
         raise SystemExit(f"no complete runs under {results_dir}: run ./run_all.sh first")
     exponents = collect_exponents(results)
     report_dir.mkdir(parents=True, exist_ok=True)
+    for stale in report_dir.glob("k0_*.png"):  # per-packing curves are redrawn from results/ below
+        stale.unlink()
     buffer = io.StringIO()
     exponents[EXPONENT_COLUMNS].to_csv(buffer, index=False, float_format="%.6g")
     write_text_atomic(report_dir / "exponents.csv", buffer.getvalue())
