@@ -337,10 +337,6 @@ def build_assembly(run):
         max_vel=COMPACTION_WALL_STEP * float(np.mean(grains.radii_m)) / dt,
         stiffnessUpdateInterval=servo_interval, computeStressStrainInterval=servo_interval,
         stressDamping=servo_stress_damping(exponent))
-    if is_lattice and not law.is_stock_hertz:
-        # lattices get the single grain's per-step tangent hook, and with it its servo setting: at the
-        # exponent-based gain a rough law goes into a limit cycle there too (measured on FCC, 7.5 MPa)
-        servo.stressDamping = config["numerics"]["servo_stress_damping"]
     engines = _engines(run, is_lattice, frictional, adapter.force_offsets)
     if is_lattice:
         # the law's per-step tangent hook holds interaction handles: safe only where contacts never vanish
