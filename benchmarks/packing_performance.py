@@ -92,9 +92,11 @@ def yade_threads() -> int:
     return int(O.numThreads)
 
 
-def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8, damping: float = 0.2) -> None:
+def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8, damping: float = 0.2,
+          unbalanced: float = 1e-3) -> None:
     ranges = [{"sigma_min_pa": low, "sigma_max_pa": high, "n_levels": levels}]
-    (run,) = expand_sweep(case(grains, law=law, ranges=ranges, damping=damping))
+    (run,) = expand_sweep(case(grains, law=law, ranges=ranges, damping=damping,
+                               unbalanced_force_tolerance=unbalanced))
     started = time.perf_counter()
     scene = packing.build_assembly(run)
     steps = scene.preparation["compaction_steps"]
@@ -137,8 +139,9 @@ def main(argv: list[str]) -> int:
         for law, damping in (({"base": "hertz"}, 0.2), ({"base": "tatara", "lateral_extension": True}, 0.2),
                              ({"base": "hertz", "roughness": "rough_power"}, 0.7),
                              ({"base": "tatara", "roughness": "rough_power", "lateral_extension": True}, 0.7)):
-            curve(args.law_grains, law, 5, f"laws: N={args.law_grains}, 5 levels 0.1-100 MPa, damping {damping:g}",
-                  damping=damping)
+            # one unbalanced-force tolerance for all: 3e-3, the lateral-extension cases' (its update floor is ~1e-3)
+            curve(args.law_grains, law, 5, f"laws: N={args.law_grains}, 5 levels 0.1-100 MPa, damping {damping:g}, "
+                  "unbalanced 3e-3", damping=damping, unbalanced=3e-3)
     if args.part in ("curve", "all"):
         curve(args.grains, {"base": "hertz"}, 20, f"curve: 20 levels 0.1-100 MPa")
     return 0
