@@ -4,18 +4,16 @@
 
 Parts (each appends its rows to benchmarks/results/packing_performance.csv and prints them):
 
-* ``prep``  : N spheres from makeCloud, compacted and equilibrated at 1 MPa (stress residual 1e-4,
-              unbalanced force 1e-3), for preparation variants: radius growth or servo walls, Cundall
-              damping 0.3 / 0.7, density scaling (GlobalStiffnessTimeStepper) on/off. Target: N = 1000
-              in < 30 s.
+* ``prep``  : N spheres from makeCloud (seeds ``--seeds``), radius growth and servo walls at damping 0.2, to
+              1 MPa: one row at the prototype's criterion (stress residual and unbalanced force 1e-2), one
+              at the study's (1e-4, 1e-3). Target: N = 1000 in < 30 s. ``yade -jN`` sets the threads.
 * ``curve`` : a full K0 curve, 20 levels 0.1-100 MPa with probes, N spheres (target: N = 1000 in
-              < 10 min), default preparation.
-* ``laws``  : the same 5-level curve of an N = 200 packing for Hertz, Tatara + lateral extension and
-              Hertz + rough_power at equal tolerances: cost of the custom laws relative to plain Hertz
-              (target <= 1.5x).
+              < 10 min).
+* ``laws``  : the same 5-level curve of an N = 300 packing (``--law-grains``) for the four study laws at
+              their study damping and one unbalanced-force tolerance (3e-3): cost of the custom laws relative
+              to plain Hertz (target <= 1.5x).
 
-Timings are wall-clock seconds on the machine it runs on; the machine of the recorded results had 2
-cores shared with other jobs (load ~3-4), so they are upper bounds.
+Timings are wall-clock seconds on the machine it runs on; the recorded rows carry the load average at the time.
 """
 from __future__ import annotations
 
