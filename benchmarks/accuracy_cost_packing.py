@@ -152,12 +152,6 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    try:
-        status = main(sys.argv[1:])
-    except BaseException:  # noqa: BLE001
-        import traceback
+    from yade_scripts.launcher import run_main
 
-        traceback.print_exc()
-        status = 1
-    sys.stdout.flush()
-    os._exit(status)
+    run_main(main, sys.argv[1:])

@@ -11,7 +11,8 @@ sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1]))
 
 from analysis.cases import expand_sweep  # noqa: E402
 from yade_scripts import loading  # noqa: E402
-from yade_scripts.run_case import exit_with, run_one  # noqa: E402
+from yade_scripts.launcher import exit_with  # noqa: E402
+from yade_scripts.run_case import run_one  # noqa: E402
 from yade_scripts.scene import build_scene  # noqa: E402
 
 LAWS = {

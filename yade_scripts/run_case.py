@@ -214,21 +214,7 @@ def main(argv: list[str]) -> int:
     return 0
 
 
-def exit_with(code: int) -> None:
-    """YADE's launcher swallows exceptions and exits 0: leave with our own status."""
-    import os
-
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
 if __name__ == "__main__":
-    try:
-        exit_status = main(sys.argv[1:])
-    except BaseException:  # noqa: BLE001 - report anything, then fail loudly
-        import traceback
+    from yade_scripts.launcher import run_main
 
-        traceback.print_exc()
-        exit_status = 1
-    exit_with(exit_status)
+    run_main(main, sys.argv[1:])

@@ -16,7 +16,7 @@ from yade import O  # noqa: E402
 
 from analysis.cases import load_case  # noqa: E402
 from yade_scripts import loading  # noqa: E402
-from yade_scripts.run_case import exit_with  # noqa: E402
+from yade_scripts.launcher import exit_with  # noqa: E402
 from yade_scripts.scene import build_scene  # noqa: E402
 
 
