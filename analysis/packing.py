@@ -60,6 +60,8 @@ PACKING_COLUMNS: dict[str, str] = {
     "shear_probe_strain": "-",
     "wall_stress_anisotropy": "-",
     "timestep_s": "s",  # O.dt at the level's equilibrium: GlobalStiffnessTimeStepper's, it follows the stiffness
+    "probe_half_modulus_mismatch": "-",  # |K_upper - K_lower| / K0 of the recorded probes (loading.probe_level)
+    "probe_repeats": "-",  # probe sets discarded at this level because the packing rearranged inside them
 }
 
 
@@ -110,6 +112,13 @@ def packing_fields() -> dict[str, Field]:
                                                          "with custom laws need a looser one: contacts keep forming "
                                                          "and a new contact carries YADE's Hertz until the next "
                                                          "law update.", check=in_interval(0.0, 1.0)),
+        "probe_repeat_tolerance": Field(float, 0.1, "-", "Assemblies: repeat a level's K0 probes (at most "
+                                                        "twice) when the moduli of the probe's lower and upper "
+                                                        "halves differ by more than this fraction of K0 beyond "
+                                                        "what the tolerances allow: the packing rearranged "
+                                                        "inside the probe (an elastic response differs by "
+                                                        "~n x probe size). 0: never repeat.",
+                                        check=in_interval(0.0, 10.0)),
         "damping": Field(float, 0.2, "-", "Assemblies: NewtonIntegrator non-viscous damping (statics do not "
                                           "depend on it; single grain uses numerics.damping). A frictionless "
                                           "random packing reaches equilibrium ~3x sooner at 0.2 than at 0.7: "

@@ -216,3 +216,45 @@ def test_laws_start_from_the_same_hertz_prepared_packing(run_case, tmp_path):
     assert (poisson_table.law_residual < 1e-2).all() and (poisson_table.stress_residual < 1e-4).all()
     # the lateral extension stiffens the packing at every level, as it stiffens one grain
     assert (poisson_table.bulk_modulus_pa.to_numpy() > hertz_table.bulk_modulus_pa.to_numpy()).all()
+
+
+def test_probes_are_repeated_when_the_packing_rearranges(run_yade, tmp_path):
+    """loading.probe_level on an elastic box with K0 = K_c sigma'^n (closed form) whose upper probe collapses
+    once: the level is probed again and the recorded K0 is the elastic one; the two halves of an elastic probe
+    differ by n Delta only."""
+    out = tmp_path / "probe_repeat.json"
+    run_yade(Path(__file__).parent / "yade_checks" / "probe_repeat.py", out)
+    checks = json.loads(out.read_text())
+    true_modulus = checks["true_modulus_pa"]
+    np.testing.assert_allclose(checks["elastic"]["mismatch"], 0.4 * 1e-2, rtol=1e-3)
+    assert checks["elastic"]["repeats"] == 0
+    np.testing.assert_allclose(checks["elastic"]["bulk_modulus_pa"], true_modulus, rtol=1e-9)
+    once = checks["one_collapse"]
+    assert once["repeats"] == 1 and once["elastic"] and once["steps"] == 6 * 100
+    np.testing.assert_allclose(once["bulk_modulus_pa"], true_modulus, rtol=1e-9)
+    # without the check the collapse is recorded as K0 (a third too soft here)
+    assert checks["no_check"]["repeats"] == 0 and checks["no_check"]["bulk_modulus_pa"] < 0.8 * true_modulus
+    # a packing that keeps collapsing is recorded after the last repeat, flagged as not elastic
+    persistent = checks["keeps_collapsing"]
+    assert persistent["repeats"] == checks["max_repeats"] and not persistent["elastic"]
+
+
+def test_rough_law_in_a_random_packing_obeys_the_law_at_light_damping(run_case, tmp_path):
+    """Hertz + rough_power on the 100-sphere packing at the default damping (0.2) and the study's law tolerance
+    (1e-4, force-weighted): the two-constant contact form (force and tangent of the law at every update) keeps
+    every recorded equilibrium on the law; roughness softens the packing at light load and raises n."""
+    rough_case = tmp_path / "packing_random_rough.toml"
+    rough_case.write_text((SMOKE / "packing_random_smoke.toml").read_text()
+                          .replace('base = "hertz"', LAWS["hertz+rough_power"]))
+    hertz_table, _ = only(run_case(SMOKE / "packing_random_smoke.toml"))
+    rough_table, rough_sidecar = only(run_case(rough_case))
+    assert rough_sidecar["case"]["packing"]["damping"] == 0.2
+    assert rough_sidecar["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop",
+                                        "GlobalStiffnessTimeStepper", "TriaxialStressController", "NewtonIntegrator"]
+    assert (rough_table.law_residual < 1e-4).all() and (rough_table.stress_residual < 1e-4).all()
+    assert (rough_table.probe_repeats <= 2).all()
+    hertz_k0, rough_k0 = hertz_table.bulk_modulus_pa.to_numpy(), rough_table.bulk_modulus_pa.to_numpy()
+    assert rough_k0[0] < 0.75 * hertz_k0[0]  # 0.1 MPa: below the GJM transition, softer than Hertz
+    np.testing.assert_allclose(rough_k0[-1], hertz_k0[-1], rtol=0.25)  # 10 MPa: mostly past it
+    stress = hertz_table.effective_stress_pa.to_numpy()
+    assert fit_power_law(stress, rough_k0).exponent > fit_power_law(stress, hertz_k0).exponent + 0.05

@@ -7,7 +7,9 @@ makes it carry the force of any law of :mod:`analysis.contact` at that overlap. 
 * walls: ``Ip2_FrictMat_FrictMat_MindlinPhys`` treats a Box contact as sphere-sphere with
   R* = R/2 (0.7071 x Hertz), and every new contact gets that default again, so every
   wall contact is re-imposed at every update and checked by the law residual;
-* custom laws (Tatara, roughness, lateral extension): every contact is re-imposed.
+* custom laws (Tatara, roughness, lateral extension): every contact is re-imposed. In assemblies they use
+  Mindlin's ``includeAdhesion`` as a second constant, Fn = kno un^(3/2) - adhesionForce, so that both the
+  force and the tangent match the law at each update (:meth:`LawAdapter.force_offset`).
 
 The law residual max |F_yade - F_law(un)| / mean F_law is part of every equilibrium test, so no
 contact can carry a stale or default stiffness at a recorded state.
@@ -15,9 +17,11 @@ contact can carry a stale or default stiffness at a recorded state.
 The stress servo (TriaxialStressController) steps each wall by (F - F_goal)/k with k the sum of
 the wall contacts' ``kn``, which Mindlin sets to 1.5 kno sqrt(un), Hertz's tangent. For a law whose
 tangent differs much from that (the light-load regime of a rough surface is nearly exponential),
-the servo overshoots into a limit cycle. So for custom laws a ``PyRunner`` placed between the
-InteractionLoop and the servo calls :meth:`LawAdapter.impose_wall_tangent_stiffness` every step:
-it rescales each wall contact's ``kn`` to the law's own tangent dF/d(un).
+the servo overshoots into a limit cycle. So for custom laws in lattices and the single grain a
+``PyRunner`` placed between the InteractionLoop and the servo calls
+:meth:`LawAdapter.impose_wall_tangent_stiffness` every step: it rescales each wall contact's ``kn`` to the
+law's own tangent dF/d(un) (with the two-constant form the ratio is 1 wherever the law's force exponent is
+at most 2).
 """
 from __future__ import annotations
 
@@ -43,6 +47,10 @@ class ContactArrays:
     normals: np.ndarray
 
 
+# Largest attractive offset a / F (see force_offset): 1/3 matches the tangent of laws up to force exponent 2
+# (rough_power's light-load branch); a contact then turns attractive only if its overlap falls below 0.4 of
+# the updated one before the next update, and at most by F/3.
+ATTRACTIVE_OFFSET_RATIO = 1.0 / 3.0
 SELF_CONSISTENT_ITERATIONS = 8  # at most, per update, of the lateral-extension coupling
 
 
@@ -179,16 +187,21 @@ class LawAdapter:
 
         kno alone gives the secant form F (u'/u)^1.5, whose tangent 1.5 F/u is far too stiff where the
         lateral-extension offset is comparable to the geometric overlap u (a contact just formed on a loaded
-        grain): the force then jumps at every update and the packing keeps collapsing. With the offset a,
-        F(u') = kno u'^1.5 - a has F and dF/du of the law at u. Only a <= 0 (a repulsive offset) is used: a
-        law steeper than the secant (a rough surface at light load) would get a > 0, an attraction when its
-        overlap shrinks; those contacts keep the secant form.
+        grain), and too soft for a law steeper than Hertz (a rough surface at light load, exponent e up to 2).
+        Either way the force jumps at every update: the packing kept collapsing with lateral extension, and a
+        rough law needed damping 0.7 and 2.5-7x Hertz's steps, with law residuals ~3e-3 that bounded K0 to
+        only ~30 % at probes of 1e-2. With the offset a, F(u') = kno u'^1.5 - a has F and dF/du of the law at
+        u, so the servo and the time stepper (which read Mindlin's kn = 1.5 kno sqrt(u)) see the law's own
+        tangent. a = F (e/1.5 - 1) is positive for e > 1.5 (an attraction once u' < (a/(F + a))^(2/3) u); it is
+        capped at ATTRACTIVE_OFFSET_RATIO F, which still matches e <= 2 exactly.
+        Measured (N = 300, 0.1-100 MPa, benchmarks/results/packing_performance_notes.md): Hertz + rough_power
+        13 s at damping 0.2 against 34 s at 0.7 in the secant form, law residual 1e-6-1e-5 against 2e-3.
         """
         offset = np.zeros_like(target)
         u = contacts.overlap_m[positive]
         tangent = self.law.normal_stiffness(law_overlap[positive], contacts.radius_m[positive],
                                             contacts.partner_radius_m[positive])
-        offset[positive] = np.minimum(0.0, tangent * u / 1.5 - target[positive])
+        offset[positive] = np.minimum(ATTRACTIVE_OFFSET_RATIO * target[positive], tangent * u / 1.5 - target[positive])
         return offset
 
     def _remember_wall_tangents(self, contacts: ContactArrays, law_overlap: np.ndarray, kno: np.ndarray,

@@ -119,10 +119,40 @@ class LevelResult:
     high: Equilibrium
     wall_seconds: float
     centre_record: tuple | None = None  # what ``at_centre`` returned (assemblies: packing columns, fabric)
+    repeats: int = 0  # times the probes were repeated because the packing rearranged (see probe_level)
+    earlier_steps: int = 0  # steps of the discarded probe sets
 
     @property
     def steps(self) -> int:
-        return self.low.steps + self.centre.steps + self.high.steps
+        return self.earlier_steps + self.low.steps + self.centre.steps + self.high.steps
+
+    @property
+    def half_moduli_pa(self) -> tuple[float, float]:
+        """K0 of the lower half (sigma-, sigma) and of the upper half (sigma, sigma+) of the probe [Pa]."""
+        def modulus(first: Equilibrium, second: Equilibrium) -> float:
+            stress_step = second.state.effective_stress_pa - first.state.effective_stress_pa
+            return float(stress_step / recording.log_volume_ratio(first.state, second.state))
+
+        return modulus(self.low, self.centre), modulus(self.centre, self.high)
+
+    @property
+    def half_modulus_mismatch(self) -> float:
+        """|K_upper - K_lower| / K0 [-]: ~n Delta for an elastic response (K0 ~ sigma'^n), O(1) when the packing
+        rearranged (a contact network collapsing) between the probes."""
+        lower, upper = self.half_moduli_pa
+        return abs(upper - lower) / abs(self.bulk_modulus_pa)
+
+    def half_modulus_noise(self, probe_relative_size: float) -> float:
+        """Bound on the mismatch that the equilibrium tolerances alone allow [-]: each half is a stress step of
+        ~sigma' Delta, measured with the stress and (force-weighted) law residuals of its two equilibria."""
+        def error(equilibrium: Equilibrium) -> float:
+            return equilibrium.stress_residual + equilibrium.law_stress_residual
+
+        return (error(self.low) + 2.0 * error(self.centre) + error(self.high)) / probe_relative_size
+
+    def is_elastic(self, tolerance: float, probe_relative_size: float) -> bool:
+        """Both halves of the probe agree within ``tolerance`` plus the noise bound (always, for tolerance 0)."""
+        return tolerance <= 0 or self.half_modulus_mismatch <= tolerance + self.half_modulus_noise(probe_relative_size)
 
     @property
     def probe_volumetric_strain(self) -> float:
@@ -139,16 +169,33 @@ class LevelResult:
         return float(stress_step / recording.log_volume_ratio(self.low.state, self.high.state))
 
 
+MAX_PROBE_REPEATS = 2  # a packing that keeps rearranging at a level is recorded as it is (and warned about)
+
+
 def probe_level(scene: Scene, target_pa: float, at_centre=None) -> LevelResult:
     """Equilibria at sigma'(1 - Delta), sigma', sigma'(1 + Delta), loading upward.
 
     ``at_centre(scene, centre)``, if given, runs at the centre equilibrium (fabric, shear probes) before
     the upper probe; its return value is kept in ``centre_record``.
+
+    A random packing can rearrange inside a probe (a force chain buckles and the box collapses a little):
+    its volume change is then not elastic, and one half of the probe gives a modulus several times off the
+    other's (K0 = 1.5e8 Pa instead of 4.7e8 Pa, seen once in an N = 300 rough-law run at 3.2 MPa). When the
+    two halves differ by more than ``packing.probe_repeat_tolerance`` beyond what the tolerances allow
+    (:meth:`LevelResult.half_modulus_noise`), the probes are repeated on the rearranged packing, up to
+    MAX_PROBE_REPEATS times. A single grain cannot rearrange and is never repeated.
     """
     delta = scene.run.config["loading"]["probe_relative_size"]
+    tolerance = scene.run.config["packing"]["probe_repeat_tolerance"] if scene.is_assembly else 0.0
     started = time.perf_counter()
-    low = equilibrate(scene, target_pa * (1.0 - delta))
-    centre = equilibrate(scene, target_pa)
-    record = at_centre(scene, centre) if at_centre is not None else None
-    high = equilibrate(scene, target_pa * (1.0 + delta))
-    return LevelResult(centre, low, high, time.perf_counter() - started, record)
+    earlier_steps = 0
+    for repeat in range(MAX_PROBE_REPEATS + 1):
+        low = equilibrate(scene, target_pa * (1.0 - delta))
+        centre = equilibrate(scene, target_pa)
+        record = at_centre(scene, centre) if at_centre is not None else None
+        high = equilibrate(scene, target_pa * (1.0 + delta))
+        result = LevelResult(centre, low, high, time.perf_counter() - started, record, repeat, earlier_steps)
+        if result.is_elastic(tolerance, delta):
+            break
+        earlier_steps = result.steps
+    return result

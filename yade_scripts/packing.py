@@ -292,6 +292,12 @@ def match_new_contact_stiffness(scene, stress_pa: float) -> None:
     O.materials[scene.wall_material].young = WALL_STIFFNESS_RATIO * scene.run.young_modulus_pa * ratio
 
 
+def uses_force_offsets(law) -> bool:
+    """Every law the adapter imposes on all contacts gets the two-constant form (force and tangent of the law
+    at each update, LawAdapter.force_offset); stock Hertz is exact in YADE and needs none."""
+    return not law.is_stock_hertz
+
+
 def build_assembly(run):
     """Reset YADE and build a lattice or random packing in six servo walls (random ones compacted)."""
     from yade import utils
@@ -322,8 +328,7 @@ def build_assembly(run):
                  for centre, radius in zip(grains.centres_m, grains.radii_m)]
     half_thickness = float(np.max(grains.radii_m))
     wall_ids = _wall_boxes(grains.box_half_size_m, half_thickness, wall_material)
-    # lateral-extension offsets need the two-constant contact form (LawAdapter.force_offset)
-    adapter = make_law_adapter(law, grain_ids, grains.radii_m, wall_ids, force_offsets=law.lateral_extension)
+    adapter = make_law_adapter(law, grain_ids, grains.radii_m, wall_ids, force_offsets=uses_force_offsets(law))
 
     lowest = min(r["sigma_min_pa"] for r in run.stress_ranges())
     highest = max(r["sigma_max_pa"] for r in run.stress_ranges())

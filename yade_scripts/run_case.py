@@ -157,11 +157,19 @@ def run_one(run: Run, results_dir: Path, progress: str) -> Path:
         rows.append(level_row(run, scene, range_index, level_index, target, result))
         if scene.is_assembly:
             packing_row, detail = result.centre_record
+            packing_row = {**packing_row, "probe_half_modulus_mismatch": result.half_modulus_mismatch,
+                           "probe_repeats": result.repeats}
             rows[-1].update({key: packing_row[key] for key in PACKING_COLUMNS})
             fabric_levels.append({"range_index": range_index, "level_index": level_index,
                                   "sigma_target_pa": target, **packing_row, **detail})
             records.write_json_atomic(fabric_path, {"run_id": run.run_id, "levels": fabric_levels})
-        for warning in level_warnings(run, scene, rows[-1]):
+        level_messages = level_warnings(run, scene, rows[-1])
+        if scene.is_assembly and not result.is_elastic(run.config["packing"]["probe_repeat_tolerance"],
+                                                       run.config["loading"]["probe_relative_size"]):
+            level_messages.append(f"K0 at sigma'={target:.4g} Pa: the packing rearranged inside the probes "
+                                  f"{result.repeats + 1} times (half-probe moduli differ by "
+                                  f"{result.half_modulus_mismatch:.2g} of K0); the last probe is recorded")
+        for warning in level_messages:
             if warning not in warnings:
                 warnings.append(warning)
                 print(f"warning: {run.run_id}: {warning}", file=sys.stderr, flush=True)
