@@ -231,24 +231,41 @@ def fabric_table(results) -> pandas.DataFrame:
     return first.reset_index(drop=True)
 
 
+SIZE_SERIES_STRESS_PA = (1.0e5, 1.0e7)  # the levels every size-series source has (0.1-10 MPa)
+
+
 def size_series(results) -> pandas.DataFrame:
-    rows = []
+    """K0 and n against N for random mono Hertz packings at nu = 0.2, fitted on the same levels for every N.
+
+    Sources: cases/large/packing_size_series.toml (seed 1, 0.1-10 MPa) and the seed-spread Hertz runs (seeds
+    1-4, 0.1-100 MPa, whose first five levels are the same 0.1-10 MPa grid); a (N, seed) pair present in both
+    is the same packing and counted once. Per N: the mean over seeds and, with several seeds, the standard
+    deviation of n between them."""
+    low, high = SIZE_SERIES_STRESS_PA
+    samples = {}
     for table, sidecar in results:
         name = sidecar.get("case_name", "")
-        # the seed-spread Hertz runs of seed 1 are the same packings (mono, Hertz, nu = 0.2) at N = 100, 300, 1000
-        seed_one = name == "packing_seed_spread_hertz" and sidecar["case"]["packing"]["seed"] == 1
-        if not (name.startswith("packing_size_series") or seed_one):
+        if not (name.startswith("packing_size_series") or name == "packing_seed_spread_hertz"):
             continue
-        first = table[table.range_index == 0]
+        first = table[(table.range_index == 0) & (table.sigma_target_pa >= low * 0.999)
+                      & (table.sigma_target_pa <= high * 1.001)]
+        if len(first) < 3:
+            continue
         fit = fit_power_law(first.effective_stress_pa, first.bulk_modulus_pa)
         at = first.iloc[int(np.argmin(np.abs(np.log(first.effective_stress_pa / 1e6))))]
-        rows.append({"packing": table.packing.iloc[0], "N": int(sidecar.get("n_grains", 0)), "n": fit.exponent,
-                     "K0 near 1 MPa [MPa]": at.bulk_modulus_pa / 1e6, "K/K_EMT": at.bulk_modulus_pa / at.emt_bulk_modulus_pa,
-                     "wall contacts": at.wall_contact_fraction, "porosity": at.porosity})
-    frame = pandas.DataFrame(rows)
+        key = (int(sidecar.get("n_grains", 0)), int(sidecar["case"]["packing"]["seed"]))
+        samples.setdefault(key, {"N": key[0], "n": fit.exponent, "K0 near 1 MPa [MPa]": at.bulk_modulus_pa / 1e6,
+                                 "K/K_EMT": at.bulk_modulus_pa / at.emt_bulk_modulus_pa,
+                                 "wall contacts": at.wall_contact_fraction, "porosity": at.porosity})
+    frame = pandas.DataFrame(list(samples.values()))
     if frame.empty:
         return frame
-    return frame.drop_duplicates(["packing", "N"]).sort_values("N").reset_index(drop=True)
+    grouped = frame.groupby("N")
+    table = grouped.mean().reset_index()
+    table.insert(1, "seeds", grouped.size().to_numpy())
+    table.insert(3, "n seed sd", grouped["n"].std(ddof=1).to_numpy())
+    table.insert(0, "stress range", f"{low / 1e6:g}-{high / 1e6:g} MPa")
+    return table.sort_values("N").reset_index(drop=True)
 
 
 def delta_n_figure(effects: pandas.DataFrame, report_dir: Path) -> Path | None:
@@ -423,8 +440,10 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
                      markdown_table(spread, "{:.4g}")]
     if not sizes.empty:
         sections += ["\n### Boundary effects: size series\n",
-                     "K0 and n of the first range against N (cases/large/packing_size_series.toml, and seed 1 "
-                     "of cases/large/packing_seed_spread_hertz.toml).\n",
+                     "Random monodisperse Hertz packings, ν = 0.2: K0 and n on the same levels (0.1–10 MPa) for "
+                     "every N, averaged over the seeds available (cases/large/packing_size_series.toml, seed 1; "
+                     "cases/large/packing_seed_spread_hertz.toml, seeds 1–4; 'n seed sd' is the spread between "
+                     "them). The wall-contact fraction falls like N^(-1/3).\n",
                      markdown_table(sizes, "{:.4g}")]
     sections += ["\n### Figures\n", *[f"![{path.stem}]({path.name})\n" for path in figures]]
     return sections

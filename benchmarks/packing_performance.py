@@ -9,9 +9,9 @@ Parts (each appends its rows to benchmarks/results/packing_performance.csv and p
               at the study's (1e-4, 1e-3). Target: N = 1000 in < 30 s. ``yade -jN`` sets the threads.
 * ``curve`` : a full K0 curve, 20 levels 0.1-100 MPa with probes, N spheres (target: N = 1000 in
               < 10 min).
-* ``laws``  : the same 5-level curve of an N = 300 packing (``--law-grains``) for the four study laws at
-              their study damping and one unbalanced-force tolerance (3e-3): cost of the custom laws relative
-              to plain Hertz (target <= 1.5x).
+* ``laws``  : the same 5-level curve of an N = 300 packing (``--law-grains``, seeds ``--seeds``) for the four
+              study laws at the same settings (damping 0.2, unbalanced force 3e-3, law residual 1e-3): cost
+              of the custom laws relative to plain Hertz (target <= 1.5x), and K0 at 1 MPa.
 
 Timings are wall-clock seconds on the machine it runs on; the recorded rows carry the load average at the time.
 """
@@ -34,14 +34,14 @@ from yade_scripts import loading, packing  # noqa: E402
 
 RESULTS = Path(sys.argv[0]).resolve().parents[1] / "benchmarks" / "results" / "packing_performance.csv"
 COLUMNS = ["part", "variant", "n_grains", "law", "levels", "steps", "seconds", "seconds_per_step_ms",
-           "porosity", "coordination", "k0_at_1mpa_pa", "status", "load_average", "when_utc"]
+           "porosity", "coordination", "k0_at_1mpa_pa", "law_residual_max", "status", "load_average", "when_utc"]
 
 
 def case(grains: int, law: dict | None = None, ranges=None, **packing_table) -> dict:
     return {"case": {"name": "bench"},
             "material": {"poisson_ratio": 0.2},
             "packing": {"kind": "random", "n_grains": grains, "damping": 0.2, "density_scaling": False,
-                        "unbalanced_force_tolerance": 1e-3, "law_residual_tolerance": 1e-2, **packing_table},
+                        "unbalanced_force_tolerance": 1e-3, "law_residual_tolerance": 1e-3, **packing_table},
             "law": law or {"base": "hertz"},
             "loading": {"probe_relative_size": 1e-2,
                         "ranges": ranges or [{"sigma_min_pa": 1e6, "sigma_max_pa": 1e7, "n_levels": 2}]},
@@ -91,19 +91,21 @@ def yade_threads() -> int:
 
 
 def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8, damping: float = 0.2,
-          unbalanced: float = 1e-3) -> None:
+          unbalanced: float = 1e-3, seed: int = 1) -> None:
     ranges = [{"sigma_min_pa": low, "sigma_max_pa": high, "n_levels": levels}]
     (run,) = expand_sweep(case(grains, law=law, ranges=ranges, damping=damping,
-                               unbalanced_force_tolerance=unbalanced))
+                               unbalanced_force_tolerance=unbalanced, seed=seed))
     started = time.perf_counter()
     scene = packing.build_assembly(run)
     steps = scene.preparation["compaction_steps"]
     k_at_1mpa = float("nan")
+    law_residual = 0.0
     status = "ok"
     try:
         for target in stress_levels(ranges[0]):
             result = loading.probe_level(scene, target)
             steps += result.steps
+            law_residual = max(law_residual, *(e.law_stress_residual for e in (result.low, result.centre, result.high)))
             if abs(target / 1e6 - 1) < 0.2:
                 k_at_1mpa = result.bulk_modulus_pa
     except Exception as error:  # noqa: BLE001
@@ -113,7 +115,7 @@ def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8, 
            "law": run.contact_law().label, "levels": levels, "steps": steps, "seconds": f"{seconds:.1f}",
            "seconds_per_step_ms": f"{1e3 * seconds / max(O.iter, 1):.3f}", "porosity": f"{scene.servo.porosity:.4f}",
            "coordination": f"{2.0 * O.interactions.countReal() / grains:.3f}", "k0_at_1mpa_pa": f"{k_at_1mpa:.6g}",
-           "status": status})
+           "law_residual_max": f"{law_residual:.2g}", "status": status})
 
 
 def main(argv: list[str]) -> int:
@@ -133,13 +135,14 @@ def main(argv: list[str]) -> int:
             prep(args.grains, "growth, damping 0.3", compaction="growth", damping=0.3)
             prep(args.grains, "growth, damping 0.7, density scaling", compaction="growth", density_scaling=True)
     if args.part in ("laws", "all"):
-        # the study cases' damping: 0.2, and 0.7 for the rough laws (which do not settle at 0.2)
-        for law, damping in (({"base": "hertz"}, 0.2), ({"base": "tatara", "lateral_extension": True}, 0.2),
-                             ({"base": "hertz", "roughness": "rough_power"}, 0.7),
-                             ({"base": "tatara", "roughness": "rough_power", "lateral_extension": True}, 0.7)):
-            # one unbalanced-force tolerance for all: 3e-3, the lateral-extension cases' (its update floor is ~1e-3)
-            curve(args.law_grains, law, 5, f"laws: N={args.law_grains}, 5 levels 0.1-100 MPa, damping {damping:g}, "
-                  "unbalanced 3e-3", damping=damping, unbalanced=3e-3)
+        # the study cases' settings: damping 0.2 for every law; one unbalanced-force tolerance for all, 3e-3 (the
+        # lateral-extension cases': its update floor is ~1e-3), and one law tolerance, 1e-3 (force-weighted)
+        for seed in args.seeds:
+            for law in ({"base": "hertz"}, {"base": "tatara", "lateral_extension": True},
+                        {"base": "hertz", "roughness": "rough_power"},
+                        {"base": "tatara", "roughness": "rough_power", "lateral_extension": True}):
+                curve(args.law_grains, law, 5, f"laws: N={args.law_grains}, seed {seed}, 5 levels 0.1-100 MPa, "
+                      "damping 0.2, unbalanced 3e-3, law 1e-3", unbalanced=3e-3, seed=seed)
     if args.part in ("curve", "all"):
         curve(args.grains, {"base": "hertz"}, 20, f"curve: 20 levels 0.1-100 MPa")
     return 0

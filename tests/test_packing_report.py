@@ -42,3 +42,28 @@ def test_duplicate_runs_of_one_seed_count_once_and_a_single_seed_has_no_error():
     assert row["seeds"] == 1 and np.isnan(row[f"± Δn {POISSON_LAW}"])
     np.testing.assert_allclose(row[f"Δn {POISSON_LAW}"], 0.01, atol=1e-12)
     assert seed_spread(doubled).empty
+
+
+def size_series_run(case_name: str, grains: int, seed: int, exponent: float, top_pa: float):
+    """A level table with K0 = A sigma^exponent up to 10 MPa and a steeper K0 above (which the series excludes)."""
+    stress = np.geomspace(1e5, top_pa, 7 if top_pa > 1e7 else 5)
+    modulus = 3e8 * (stress / 1e6) ** exponent * np.where(stress > 1.001e7, (stress / 1e7) ** 0.2, 1.0)
+    table = pandas.DataFrame({"range_index": 0, "sigma_target_pa": stress, "effective_stress_pa": stress,
+                              "bulk_modulus_pa": modulus, "emt_bulk_modulus_pa": modulus / 0.8,
+                              "wall_contact_fraction": grains ** (-1 / 3), "porosity": 0.4})
+    return table, {"case_name": case_name, "n_grains": grains, "case": {"packing": {"seed": seed}}}
+
+
+def test_size_series_fits_every_n_on_the_same_levels_and_averages_seeds():
+    from analysis.packing_report import size_series
+
+    seed_exponents = {1: 0.36, 2: 0.37, 3: 0.35}
+    results = [size_series_run("packing_seed_spread_hertz", 300, seed, n, 1e8) for seed, n in seed_exponents.items()]
+    # the size-series run of seed 1 is the same packing as the seed-spread one: counted once
+    results += [size_series_run("packing_size_series", 300, 1, 0.36, 1e7),
+                size_series_run("packing_size_series", 2000, 1, 0.34, 1e7)]
+    table = size_series(results)
+    assert list(table.N) == [300, 2000] and list(table.seeds) == [3, 1]
+    np.testing.assert_allclose(table.n, [np.mean(list(seed_exponents.values())), 0.34], atol=1e-12)
+    np.testing.assert_allclose(table["n seed sd"].iloc[0], np.std(list(seed_exponents.values()), ddof=1), rtol=1e-12)
+    np.testing.assert_allclose(table["K/K_EMT"], 0.8, rtol=1e-12)
