@@ -52,6 +52,7 @@ class ContactArrays:
 # the updated one before the next update, and at most by F/3.
 ATTRACTIVE_OFFSET_RATIO = 1.0 / 3.0
 SELF_CONSISTENT_ITERATIONS = 8  # at most, per update, of the lateral-extension coupling
+SELF_CONSISTENT_CHANGE = 1e-9  # relative force change that ends them: far below any law tolerance (>= 1e-6)
 
 
 class LawAdapter:
@@ -133,7 +134,7 @@ class LawAdapter:
             updated = self.contact_forces(contacts, law_overlap)
             change = np.max(np.abs(updated - target)) / max(float(np.mean(np.abs(target))), 1e-300)
             target = updated
-            if change < 1e-12:
+            if change < SELF_CONSISTENT_CHANGE:
                 break
         return law_overlap, target
 

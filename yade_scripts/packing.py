@@ -350,6 +350,8 @@ def build_assembly(run):
         from yade_scripts.scene import law_hooks
 
         engines += law_hooks(adapter)
+    else:
+        adapter.needs_tangent_servo = False  # no hook to read the tangents: do not compute them at each update
     stepper = None
     if not is_lattice:
         stepper = GlobalStiffnessTimeStepper(timestepSafetyCoefficient=timestep_safety(exponent),
