@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from analysis import lattice, single_grain
+from analysis.contact import law as contact_law
 from analysis.cases import load_case
 from analysis.fitting import fit_power_law
 
@@ -72,20 +73,39 @@ def test_simple_cubic_equals_its_closed_form_and_the_single_grain(run_case, tmp_
     assert sidecar["packing"] == "simple_cubic_k2_N8" and sidecar["n_grains"] == 8
 
 
-def test_fcc_against_its_closed_forms(run_case):
-    table, sidecar = only(run_case(SMOKE / "packing_fcc_smoke.toml"))
-    run = load_case(SMOKE / "packing_fcc_smoke.toml")[0]
+@pytest.mark.parametrize("law_key", ["hertz", "hertz+rough_power"])
+def test_fcc_against_its_closed_forms(run_case, tmp_path, law_key):
+    """FCC against its walled and bulk closed forms, for Hertz and for the rough law (which stalled past
+    7.5 MPa in the secant form and converges with the two-constant one)."""
+    case_file = SMOKE / "packing_fcc_smoke.toml"
+    if law_key != "hertz":
+        case_file = tmp_path / "fcc_rough.toml"
+        case_file.write_text((SMOKE / "packing_fcc_smoke.toml").read_text().replace('base = "hertz"', LAWS[law_key])
+                             .replace("unbalanced_force_tolerance = 1.0e-11", "unbalanced_force_tolerance = 1.0e-6")
+                             .replace("residual_tolerance = 1.0e-11", "residual_tolerance = 1.0e-8"))
+    table, sidecar = only(run_case(case_file))
+    run = load_case(case_file)[0]
     law = run.contact_law()
     stresses = table.sigma_target_pa.to_numpy()
     walled = lattice.fcc_walled_curve(law, stresses, 1e-3, 2, 1e-3)
     bulk = lattice.fcc_bulk_curve(law, stresses, 1e-3, 1e-3)
     ratio = table.bulk_modulus_pa.to_numpy() / walled
-    # the edge and corner spheres (3 and 2 inward bonds instead of 4) relax non-affinely: +6 % for m = 2
-    assert np.all((ratio > 1.0) & (ratio < 1.10)) and np.ptp(ratio) < 0.01
+    # the edge and corner spheres (3 and 2 inward bonds instead of 4) relax non-affinely: +6 % for m = 2 with
+    # Hertz; the rough law's steeper light-load branch relaxes less (+4.5 %) and joins Hertz's +6 % at high
+    # stress, where it is an offset Hertz law
+    assert np.all((ratio > 1.0) & (ratio < 1.10))
+    assert np.ptp(ratio) < 0.01 if law_key == "hertz" else abs(ratio[-1] - 1.06) < 0.005
     assert np.all(table.bulk_modulus_pa.to_numpy() < bulk)  # the wall layers soften a small lattice
     n_dem = fit_power_law(table.effective_stress_pa, table.bulk_modulus_pa).exponent
-    assert abs(n_dem - fit_power_law(stresses, bulk).exponent) < 3e-3
-    assert abs(n_dem - fit_power_law(stresses, walled).exponent) < 3e-3
+    n_walled = fit_power_law(stresses, walled).exponent
+    # the drift of DEM/walled along the curve bounds how far the exponents can differ
+    drift = abs(np.log(ratio[-1] / ratio[0])) / np.log(stresses[-1] / stresses[0])
+    assert abs(n_dem - n_walled) < drift + 3e-3
+    if law_key == "hertz":
+        assert abs(n_dem - fit_power_law(stresses, bulk).exponent) < 3e-3
+    else:  # and roughness raises n well above the same lattice's Hertz exponent
+        hertz = contact_law.make_law({"base": "hertz"}, law.young_pa, law.poisson)
+        assert n_dem > fit_power_law(stresses, lattice.fcc_walled_curve(hertz, stresses, 1e-3, 2, 1e-3)).exponent + 0.05
     assert (table.n_grains == 63).all() and (table.rattler_fraction == 0).all()
     assert "InsertionSortCollider" not in sidecar["engines"]
 
