@@ -64,3 +64,25 @@ def test_killed_run_resumes_after_last_completed_level(tmp_path):
     curve = single_grain.reference_curve(run.contact_law(), table.sigma_target_pa, 1e-3, 1e-3)
     np.testing.assert_allclose(table.bulk_modulus_pa, curve["bulk_modulus_pa"], rtol=1e-6)
     assert not partial.exists()
+
+
+def test_a_run_that_does_not_converge_does_not_cost_the_rest_of_its_sweep(tmp_path):
+    """A sweep whose first run cannot converge (10 steps per level) still runs the second; the exit status is
+    non-zero, the failed run leaves only its partial file, the good one its final table."""
+    yade = shutil.which("yade")
+    if yade is None:
+        pytest.fail("yade missing") if os.environ.get("CI") else pytest.skip("yade missing")
+    case_file = tmp_path / "case.toml"
+    case_file.write_text('[case]\nname = "sweep_failure"\n[[loading.ranges]]\nsigma_min_pa = 1.0e5\n'
+                         'sigma_max_pa = 1.0e7\nn_levels = 3\n[sweep]\n"numerics.max_steps_per_level" = [10, 1000000]\n')
+    results = tmp_path / "results"
+    completed = subprocess.run([yade, "-n", "-x", str(ROOT / "yade_scripts" / "run_case.py"), str(case_file),
+                                "--results-dir", str(results)], cwd=ROOT, capture_output=True, text=True,
+                               timeout=120, env={**os.environ, "HOME": str(tmp_path)})
+    assert completed.returncode == 1
+    assert "1 of 2 run(s) did not converge: sweep_failure__max_steps_per_level10" in completed.stderr
+    folder = results / "sweep_failure"
+    assert not (folder / "sweep_failure__max_steps_per_level10.csv").exists()
+    assert (folder / "sweep_failure__max_steps_per_level10.partial.json").exists()
+    table = pandas.read_csv(folder / "sweep_failure__max_steps_per_level1000000.csv")
+    assert len(table) == 3 and (table.stress_residual < 1e-9).all()

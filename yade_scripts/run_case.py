@@ -215,10 +215,21 @@ def main(argv: list[str]) -> int:
         return 2
     if args.only:
         runs = [run for run in runs if run.run_id == args.only]
+    failed = []
     for index, run in enumerate(runs, start=1):
         results_dir = Path(args.results_dir or (records.REPOSITORY_ROOT / run.config["outputs"]["directory"]))
-        path = run_one(run, results_dir, f"[{args.progress} run {index}/{len(runs)}]".replace("[ ", "["))
+        try:
+            path = run_one(run, results_dir, f"[{args.progress} run {index}/{len(runs)}]".replace("[ ", "["))
+        except loading.EquilibriumNotReached as error:
+            # one run of a sweep that does not converge must not cost the others; its completed levels stay
+            # in its .partial.csv, and the exit status still says that something failed
+            print(f"error: {error} (completed levels kept in its .partial.csv)", file=sys.stderr, flush=True)
+            failed.append(run.run_id)
+            continue
         print(f"wrote {path}", flush=True)
+    if failed:
+        print(f"error: {len(failed)} of {len(runs)} run(s) did not converge: {', '.join(failed)}", file=sys.stderr)
+        return 1
     return 0
 
 
