@@ -10,8 +10,9 @@ Parts (each appends its rows to benchmarks/results/packing_performance.csv and p
 * ``curve`` : a full K0 curve, 20 levels 0.1-100 MPa with probes, N spheres (target: N = 1000 in
               < 10 min).
 * ``laws``  : the same 5-level curve of an N = 300 packing (``--law-grains``, seeds ``--seeds``) for the four
-              study laws at the same settings (damping 0.2, unbalanced force 3e-3, law residual 1e-3): cost
-              of the custom laws relative to plain Hertz (target <= 1.5x), and K0 at 1 MPa.
+              study laws at the same settings (damping 0.2, unbalanced force 3e-3, law residual 1e-3), at
+              each ``--check-intervals`` (the equilibrium-check and law-update interval, 50 and 100 steps):
+              cost of the custom laws relative to plain Hertz (target <= 1.5x) and the law residual reached.
 
 Timings are wall-clock seconds on the machine it runs on; the recorded rows carry the load average at the time.
 """
@@ -91,10 +92,11 @@ def yade_threads() -> int:
 
 
 def curve(grains: int, law: dict, levels: int, variant: str, low=1e5, high=1e8, damping: float = 0.2,
-          unbalanced: float = 1e-3, seed: int = 1) -> None:
+          unbalanced: float = 1e-3, seed: int = 1, check_interval: int = 50) -> None:
     ranges = [{"sigma_min_pa": low, "sigma_max_pa": high, "n_levels": levels}]
-    (run,) = expand_sweep(case(grains, law=law, ranges=ranges, damping=damping,
-                               unbalanced_force_tolerance=unbalanced, seed=seed))
+    config = case(grains, law=law, ranges=ranges, damping=damping, unbalanced_force_tolerance=unbalanced, seed=seed)
+    config["numerics"]["check_interval"] = check_interval  # also the law-update interval of custom laws
+    (run,) = expand_sweep(config)
     started = time.perf_counter()
     scene = packing.build_assembly(run)
     steps = scene.preparation["compaction_steps"]
@@ -124,6 +126,8 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--grains", type=int, default=1000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="prep: makeCloud seeds")
     parser.add_argument("--law-grains", type=int, default=300, help="laws: packing size of the law comparison")
+    parser.add_argument("--check-intervals", type=int, nargs="+", default=[50, 100],
+                        help="laws: numerics.check_interval, the custom laws' update interval (steps)")
     parser.add_argument("--all-variants", action="store_true", help="prep: also walls, damping 0.3, density scaling")
     args = parser.parse_args(argv)
     print(f"# {platform.node()} load {os.getloadavg()}", flush=True)
@@ -137,12 +141,14 @@ def main(argv: list[str]) -> int:
     if args.part in ("laws", "all"):
         # the study cases' settings: damping 0.2 for every law; one unbalanced-force tolerance for all, 3e-3 (the
         # lateral-extension cases': its update floor is ~1e-3), and one law tolerance, 1e-3 (force-weighted)
-        for seed in args.seeds:
-            for law in ({"base": "hertz"}, {"base": "tatara", "lateral_extension": True},
-                        {"base": "hertz", "roughness": "rough_power"},
-                        {"base": "tatara", "roughness": "rough_power", "lateral_extension": True}):
-                curve(args.law_grains, law, 5, f"laws: N={args.law_grains}, seed {seed}, 5 levels 0.1-100 MPa, "
-                      "damping 0.2, unbalanced 3e-3, law 1e-3", unbalanced=3e-3, seed=seed)
+        for interval in args.check_intervals:
+            for seed in args.seeds:
+                for law in ({"base": "hertz"}, {"base": "tatara", "lateral_extension": True},
+                            {"base": "hertz", "roughness": "rough_power"},
+                            {"base": "tatara", "roughness": "rough_power", "lateral_extension": True}):
+                    curve(args.law_grains, law, 5, f"laws: N={args.law_grains}, seed {seed}, 5 levels 0.1-100 MPa, "
+                          f"damping 0.2, unbalanced 3e-3, law 1e-3, check every {interval}", unbalanced=3e-3,
+                          seed=seed, check_interval=interval)
     if args.part in ("curve", "all"):
         curve(args.grains, {"base": "hertz"}, 20, f"curve: 20 levels 0.1-100 MPa")
     return 0
