@@ -42,7 +42,7 @@ LAWS = {"hertz": {"base": "hertz"},
         "tatara+lateral_extension": {"base": "tatara", "lateral_extension": True},
         "tatara+rough_power+lateral_extension": {"base": "tatara", "roughness": "rough_power",
                                                  "lateral_extension": True}}
-FORMS = {"secant": (False, 0.0), "two constants, repulsive": (True, 0.0),
+FORMS = {"stock": (False, 0.0), "secant": (False, 0.0), "two constants, repulsive": (True, 0.0),
          "two constants": (True, law_adapter.ATTRACTIVE_OFFSET_RATIO)}
 
 
@@ -67,7 +67,7 @@ def measure(law_key: str, form: str, damping: float, seed: int, grains: int) -> 
         status = f"failed: {str(error)[:80]}"
     finally:
         packing.uses_force_offsets, law_adapter.ATTRACTIVE_OFFSET_RATIO = saved
-    return {"law": law_key, "form": form if law_key != "hertz" else "stock", "damping": damping, "seed": seed,
+    return {"law": law_key, "form": form, "damping": damping, "seed": seed,
             "n_grains": grains, "seconds": f"{time.perf_counter() - started:.1f}", "steps": O.iter,
             "law_residual_max": f"{residual:.2g}", "probe_repeats": repeats,
             "k0_per_level_pa": " ".join(f"{k:.4g}" for k in moduli), "status": status}
