@@ -118,3 +118,23 @@ def test_gt_parameter_out_of_tested_range_names_the_field():
         validate_law(_config(roughness="rough_gt", asperity_density_product=1e-6))
     assert error.value.field == "law.asperity_density_product"
     validate_law(_config(roughness="rough_gt", rms_roughness_m=1e-6))      # the sweep's end is fine
+
+
+@pytest.mark.parametrize("table", [{"base": "hertz"}, {"base": "tatara"},
+                                   {"base": "hertz", "roughness": "rough_power"},
+                                   {"base": "tatara", "roughness": "rough_power"},
+                                   {"base": "hertz", "roughness": "rough_gt"}])
+def test_force_and_stiffness_in_one_evaluation_equal_the_separate_kernels(table):
+    """ContactLaw.normal_force_and_stiffness (one Tatara root solve) gives exactly what normal_force and
+    normal_stiffness give, on both sides of the rough transition, for grain-grain and grain-wall pairs; and
+    its tangent is the derivative of its force."""
+    law = make_law(table, 69.6e9, 0.2)
+    radius = np.full(6, 1e-3)
+    partner = np.array([np.inf, 1e-3, 0.8e-3, np.inf, 1.2e-3, 1e-3])
+    overlap = np.array([1e-8, 3e-7, 2e-6, 1e-5, 4e-5, 1e-4])
+    force, stiffness = law.normal_force_and_stiffness(overlap, radius, partner)
+    assert_allclose(force, law.normal_force(overlap, radius, partner), rtol=1e-13)
+    assert_allclose(stiffness, law.normal_stiffness(overlap, radius, partner), rtol=1e-13)
+    step = 1e-6 * overlap
+    numeric = (law.normal_force(overlap + step, radius, partner) - law.normal_force(overlap - step, radius, partner)) / (2 * step)
+    assert_allclose(stiffness, numeric, rtol=1e-5)

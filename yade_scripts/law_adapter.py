@@ -52,7 +52,7 @@ class ContactArrays:
 # the updated one before the next update, and at most by F/3.
 ATTRACTIVE_OFFSET_RATIO = 1.0 / 3.0
 SELF_CONSISTENT_ITERATIONS = 8  # at most, per update, of the lateral-extension coupling
-SELF_CONSISTENT_CHANGE = 1e-9  # relative force change that ends them: far below any law tolerance (>= 1e-6)
+SELF_CONSISTENT_CHANGE = 1e-12  # relative force change that ends them (LawAdapter.self_consistent_change)
 
 
 class LawAdapter:
@@ -73,6 +73,7 @@ class LawAdapter:
         self.needs_tangent_servo = not law.is_stock_hertz
         self._wall_tangent_ratios: list[tuple[object, float]] = []
         self.stress_weighted_residual = 0.0  # of the last update (see weighted_law_residual)
+        self.self_consistent_change = SELF_CONSISTENT_CHANGE  # see self_consistent_forces
 
     def governed_interactions(self) -> list:
         """The real interactions the law governs, fetched without a Python pass over virtual ones: for
@@ -118,25 +119,36 @@ class LawAdapter:
                 source=self.law.lateral_extension_source)
         return overlap
 
-    def self_consistent_forces(self, contacts: ContactArrays, law_overlap: np.ndarray,
-                               target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Fixed point F = F_law(u + offsets(F)) at the current geometry (lateral extension only).
+    def self_consistent_forces(self, contacts: ContactArrays, law_overlap: np.ndarray, target: np.ndarray,
+                               tangent: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """Fixed point F = F_law(u + offsets(F)) at the current geometry (lateral extension only); returns the
+        law overlaps, forces and (if asked for) tangents at it.
 
         The offsets of a contact depend on the forces at the grains' other contacts; imposing forces computed
         from YADE's previous ones leaves the coupling one iteration behind at every update, which at high
-        stress kept the law residual near its tolerance. A few vectorised iterations here cost nothing
-        beside the gather (the coupling contracts by ~nu sigma/E per iteration).
+        stress kept the law residual near its tolerance. The iterations stop at a relative force change of
+        ``self_consistent_change``: its default is for the single grain and the lattices, whose law
+        tolerances go down to 1e-10; random packings (law tolerance ~1e-3) stop at 1e-6.
         """
         if not self.law.lateral_extension:
-            return law_overlap, target
+            return law_overlap, target, tangent
         for _ in range(SELF_CONSISTENT_ITERATIONS):
             law_overlap = self.law_overlaps(contacts, target)
-            updated = self.contact_forces(contacts, law_overlap)
+            updated, tangent = self.evaluate(contacts, law_overlap, tangent is not None)
             change = np.max(np.abs(updated - target)) / max(float(np.mean(np.abs(target))), 1e-300)
             target = updated
-            if change < SELF_CONSISTENT_CHANGE:
+            if change < self.self_consistent_change:
                 break
-        return law_overlap, target
+        return law_overlap, target, tangent
+
+    def evaluate(self, contacts: ContactArrays, law_overlap: np.ndarray,
+                 with_tangent: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """:meth:`contact_forces` and, if asked, the law's tangents [N/m] from one evaluation of the law."""
+        if not with_tangent:
+            return self.contact_forces(contacts, law_overlap), None
+        force, tangent = self.law.normal_force_and_stiffness(law_overlap, contacts.radius_m, contacts.partner_radius_m)
+        geometric = contacts.overlap_m > 0
+        return np.where(geometric, force, 0.0), np.where(geometric, tangent, 0.0)
 
     def contact_forces(self, contacts: ContactArrays, law_overlap: np.ndarray) -> np.ndarray:
         """Law force [N] at ``law_overlap``, zero where the spheres do not overlap geometrically.
@@ -159,15 +171,15 @@ class LawAdapter:
             self.stress_weighted_residual = 0.0
             return 0.0
         law_overlap = self.law_overlaps(contacts)
-        target = self.contact_forces(contacts, law_overlap)
+        target, tangent = self.evaluate(contacts, law_overlap, self.force_offsets)
         residual = law_residual(contacts.yade_force_n, target)
         self.stress_weighted_residual = weighted_law_residual(contacts.yade_force_n, target)
-        law_overlap, target = self.self_consistent_forces(contacts, law_overlap, target)
+        law_overlap, target, tangent = self.self_consistent_forces(contacts, law_overlap, target, tangent)
         positive = contacts.overlap_m > 0
         # kno only scales un^(3/2); at un <= 0 any finite value is harmless, keep the old one.
         kno = np.zeros_like(target)
         if self.force_offsets:
-            offset = self.force_offset(contacts, law_overlap, target, positive)
+            offset = self.force_offset(contacts, tangent, target, positive)
             kno[positive] = (target[positive] + offset[positive]) / contacts.overlap_m[positive] ** 1.5
             for interaction, value, extra, is_positive in zip(contacts.interactions, kno, offset, positive):
                 if is_positive:
@@ -182,7 +194,7 @@ class LawAdapter:
             self._remember_wall_tangents(contacts, law_overlap, kno, positive)
         return residual
 
-    def force_offset(self, contacts: ContactArrays, law_overlap: np.ndarray, target: np.ndarray,
+    def force_offset(self, contacts: ContactArrays, tangent: np.ndarray, target: np.ndarray,
                      positive: np.ndarray) -> np.ndarray:
         """Mindlin ``adhesionForce`` [N] per contact: min(0, k u / 1.5 - F), k the law's tangent at its overlap.
 
@@ -200,9 +212,8 @@ class LawAdapter:
         """
         offset = np.zeros_like(target)
         u = contacts.overlap_m[positive]
-        tangent = self.law.normal_stiffness(law_overlap[positive], contacts.radius_m[positive],
-                                            contacts.partner_radius_m[positive])
-        offset[positive] = np.minimum(ATTRACTIVE_OFFSET_RATIO * target[positive], tangent * u / 1.5 - target[positive])
+        offset[positive] = np.minimum(ATTRACTIVE_OFFSET_RATIO * target[positive],
+                                      tangent[positive] * u / 1.5 - target[positive])
         return offset
 
     def _remember_wall_tangents(self, contacts: ContactArrays, law_overlap: np.ndarray, kno: np.ndarray,

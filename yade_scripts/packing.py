@@ -242,6 +242,9 @@ STEEP_LAW_EXPONENT = 1.6  # laws steeper than this somewhere (rough surfaces) ge
 COMPACTION_WALL_STEP = 1e-3  # wall travel per step / R
 LOADING_WALL_STEP = 1e-4  # same, between stress levels
 STRESS_DAMPING = 0.25  # TriaxialStressController.stressDamping
+RANDOM_SELF_CONSISTENT_CHANGE = 1e-6  # lateral-extension fixed point in random packings: its leftover is below
+                                      # 1e-6 of the forces, against law tolerances of ~1e-3 (the iterations
+                                      # contract by up to ~0.5 at 100 MPa, where offsets reach a third of u)
 
 
 def largest_force_exponent(law, radii_m: np.ndarray, lowest_pa: float, highest_pa: float) -> float:
@@ -352,6 +355,7 @@ def build_assembly(run):
         engines += law_hooks(adapter)
     else:
         adapter.needs_tangent_servo = False  # no hook to read the tangents: do not compute them at each update
+        adapter.self_consistent_change = RANDOM_SELF_CONSISTENT_CHANGE
     stepper = None
     if not is_lattice:
         stepper = GlobalStiffnessTimeStepper(timestepSafetyCoefficient=timestep_safety(exponent),

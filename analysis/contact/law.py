@@ -117,6 +117,17 @@ class ContactLaw:
         module, kwargs = self._kernel()
         return module.normal_stiffness(overlap_m, radius_m, self.young_pa, self.poisson, partner_radius_m, **kwargs)
 
+    def normal_force_and_stiffness(self, overlap_m: ArrayLike, radius_m: ArrayLike,
+                                   partner_radius_m: ArrayLike = RIGID_PLANE) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`normal_force`, :meth:`normal_stiffness`) in one evaluation where the kernel offers it
+        (Tatara's root solve is then done once)."""
+        module, kwargs = self._kernel()
+        if hasattr(module, "normal_force_and_stiffness"):
+            return module.normal_force_and_stiffness(overlap_m, radius_m, self.young_pa, self.poisson,
+                                                     partner_radius_m, **kwargs)
+        return (self.normal_force(overlap_m, radius_m, partner_radius_m),
+                self.normal_stiffness(overlap_m, radius_m, partner_radius_m))
+
     def overlap_from_force(self, force_n: ArrayLike, radius_m: ArrayLike,
                            partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
         """Inverse of :meth:`normal_force` [m]."""

@@ -143,6 +143,35 @@ def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayL
                  radius_m, young_pa, poisson, partner_radius_m)
 
 
+def normal_force_and_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
+                               partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
+                               rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
+                               roughness_exponent: float = DEFAULT_EXPONENT,
+                               transition_alpha: float = DEFAULT_TRANSITION_ALPHA) -> tuple[np.ndarray, np.ndarray]:
+    """(F [N], dF/d(delta) [N/m]) of :func:`normal_force` and :func:`normal_stiffness` with the joint and the
+    base law (a root solve for Tatara) evaluated once."""
+    if rms_roughness_m == 0.0 or base == "hertz":
+        args = (overlap_m, radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m, roughness_exponent,
+                transition_alpha)
+        return normal_force(*args), normal_stiffness(*args)
+    overlap = np.clip(np.asarray(overlap_m, dtype=float), 0.0, None)
+    joint = transition(radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m, roughness_exponent,
+                       transition_alpha)
+    ratio = overlap / joint["overlap_m"]
+    light_force = joint["force_n"] * ratio ** roughness_exponent
+    light_stiffness = roughness_exponent * joint["force_n"] / joint["overlap_m"] * ratio ** (roughness_exponent - 1.0)
+    arrays = np.broadcast_arrays(overlap < joint["overlap_m"], light_force, light_stiffness,
+                                 overlap - joint["offset_m"],
+                                 *(np.asarray(v, dtype=float) for v in (radius_m, young_pa, poisson, partner_radius_m)))
+    is_light, force, stiffness, shifted, radius, young, nu, partner = arrays
+    force, stiffness = np.array(force, dtype=float), np.array(stiffness, dtype=float)
+    heavy = ~is_light
+    if np.any(heavy):
+        force[heavy], stiffness[heavy] = tatara.normal_force_and_stiffness(
+            np.maximum(shifted[heavy], 0.0), radius[heavy], young[heavy], nu[heavy], partner[heavy])
+    return force, stiffness
+
+
 def overlap_from_force(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
                        partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
                        rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M, roughness_exponent: float = DEFAULT_EXPONENT,

@@ -171,8 +171,14 @@ def normal_force(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike,
 def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
                      partner_radius_m: ArrayLike = RIGID_PLANE) -> np.ndarray:
     """Tangent dF/d(delta) = (dF/da)/(d delta/da) [N/m]; tends to Hertz's 2E*a at small a."""
+    return normal_force_and_stiffness(overlap_m, radius_m, young_pa, poisson, partner_radius_m)[1]
+
+
+def normal_force_and_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
+                               partner_radius_m: ArrayLike = RIGID_PLANE) -> tuple[np.ndarray, np.ndarray]:
+    """(F [N], dF/d(delta) [N/m]) from one solve of delta(a) = overlap (the law adapter needs both)."""
     a = contact_radius(overlap_m, radius_m, young_pa, poisson, partner_radius_m)
     radius, young, nu, partner, r_eff, e_eff = _geometry(radius_m, young_pa, poisson, partner_radius_m)
     _, slope = _overlap_of_a(np.where(a > 0, a, 1.0), radius, young, nu, partner, r_eff, e_eff)
     dforce = 4.0 * e_eff * a ** 2 / r_eff
-    return np.where(a > 0, dforce / slope, 0.0)
+    return 4.0 * e_eff * a ** 3 / (3.0 * r_eff), np.where(a > 0, dforce / slope, 0.0)
