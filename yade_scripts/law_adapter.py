@@ -128,7 +128,7 @@ class LawAdapter:
         from YADE's previous ones leaves the coupling one iteration behind at every update, which at high
         stress kept the law residual near its tolerance. The iterations stop at a relative force change of
         ``self_consistent_change``: its default is for the single grain and the lattices, whose law
-        tolerances go down to 1e-10; random packings (law tolerance ~1e-3) stop at 1e-6.
+        tolerances go down to 1e-10; random packings stop at 1e-9 (packing.RANDOM_SELF_CONSISTENT_CHANGE).
         """
         if not self.law.lateral_extension:
             return law_overlap, target, tangent

@@ -242,9 +242,10 @@ STEEP_LAW_EXPONENT = 1.6  # laws steeper than this somewhere (rough surfaces) ge
 COMPACTION_WALL_STEP = 1e-3  # wall travel per step / R
 LOADING_WALL_STEP = 1e-4  # same, between stress levels
 STRESS_DAMPING = 0.25  # TriaxialStressController.stressDamping
-RANDOM_SELF_CONSISTENT_CHANGE = 1e-6  # lateral-extension fixed point in random packings: its leftover is below
-                                      # 1e-6 of the forces, against law tolerances of ~1e-3 (the iterations
-                                      # contract by up to ~0.5 at 100 MPa, where offsets reach a third of u)
+RANDOM_SELF_CONSISTENT_CHANGE = 1e-9  # lateral-extension fixed point in random packings (the iterations contract
+                                      # by up to ~0.5 at 100 MPa, where offsets reach a third of u). 1e-6 was
+                                      # cheaper, but random mono at nu = 0.49 then stalled at 141 MPa (stress
+                                      # residual 5e-3) where 1e-9 converges
 
 
 def largest_force_exponent(law, radii_m: np.ndarray, lowest_pa: float, highest_pa: float) -> float:
