@@ -127,6 +127,9 @@ def run_one(run: Run, results_dir: Path, progress: str) -> Path:
     final_csv = out_dir / f"{run.run_id}.csv"
     partial_csv = out_dir / f"{run.run_id}.partial.csv"
     digest = config_digest(run)
+    # a table from an earlier run is stale from here on: if this run fails, nothing may report it as current
+    final_csv.unlink(missing_ok=True)
+    final_csv.with_suffix(".json").unlink(missing_ok=True)
     rows = load_partial(partial_csv, digest)
     done = {(row["range_index"], row["level_index"]) for row in rows}
     schedule = level_schedule(run)
