@@ -68,26 +68,26 @@ def _base_overlap(base, force, radius, young, nu, partner):
     return (hertz if base == "hertz" else tatara).overlap_from_force(force, radius, young, nu, partner)
 
 
-def _base_force(base, overlap, radius, young, nu, partner):
-    return (hertz if base == "hertz" else tatara).normal_force(overlap, radius, young, nu, partner)
+def _base_force_and_stiffness(base, overlap, radius, young, nu, partner):
+    """(F, dF/d delta) of the smooth base law (one root solve for Tatara)."""
+    if base == "hertz":
+        return (hertz.normal_force(overlap, radius, young, nu, partner),
+                hertz.normal_stiffness(overlap, radius, young, nu, partner))
+    return tatara.normal_force_and_stiffness(overlap, radius, young, nu, partner)
 
 
-def _base_stiffness(base, overlap, radius, young, nu, partner):
-    return (hertz if base == "hertz" else tatara).normal_stiffness(overlap, radius, young, nu, partner)
-
-
-def _join(is_light, light, kernel, base, shifted_overlap, radius_m, young_pa, poisson, partner_radius_m):
-    """light where ``is_light``, else the base kernel at the shifted overlap (evaluated only there:
-    the Tatara base needs a root solve per contact)."""
-    arrays = np.broadcast_arrays(is_light, light, shifted_overlap, *(np.asarray(v, dtype=float) for v in
-                                                                     (radius_m, young_pa, poisson, partner_radius_m)))
-    is_light, light, shifted, radius, young, nu, partner = arrays
-    out = np.array(light, dtype=float, copy=True)
+def _join(is_light, light, base, shifted_overlap, radius_m, young_pa, poisson, partner_radius_m):
+    """The pair ``light`` (force, stiffness) where ``is_light``, else the base law's at the shifted overlap
+    (evaluated only there: the Tatara base needs a root solve per contact)."""
+    arrays = np.broadcast_arrays(is_light, *light, shifted_overlap,
+                                 *(np.asarray(v, dtype=float) for v in (radius_m, young_pa, poisson, partner_radius_m)))
+    is_light, light_force, light_stiffness, shifted, radius, young, nu, partner = arrays
+    force, stiffness = np.array(light_force, dtype=float), np.array(light_stiffness, dtype=float)
     heavy = ~is_light
     if np.any(heavy):
-        out[heavy] = kernel(base, np.maximum(shifted[heavy], 0.0), radius[heavy], young[heavy], nu[heavy],
-                            partner[heavy])
-    return out
+        force[heavy], stiffness[heavy] = _base_force_and_stiffness(
+            base, np.maximum(shifted[heavy], 0.0), radius[heavy], young[heavy], nu[heavy], partner[heavy])
+    return force, stiffness
 
 
 def transition(radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
@@ -117,30 +117,18 @@ def normal_force(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike,
                  rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M, roughness_exponent: float = DEFAULT_EXPONENT,
                  transition_alpha: float = DEFAULT_TRANSITION_ALPHA) -> np.ndarray:
     """F(delta) [N]: F_T (delta/delta_T)^p below delta_T, F_base(delta - delta_0) above; 0 for delta <= 0."""
-    overlap = np.clip(np.asarray(overlap_m, dtype=float), 0.0, None)
-    if rms_roughness_m == 0.0:
-        return _base_force(base, overlap, radius_m, young_pa, poisson, partner_radius_m)
-    joint = transition(radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m, roughness_exponent,
-                       transition_alpha)
-    light = joint["force_n"] * (overlap / joint["overlap_m"]) ** roughness_exponent
-    return _join(overlap < joint["overlap_m"], light, _base_force, base, overlap - joint["offset_m"],
-                 radius_m, young_pa, poisson, partner_radius_m)
+    return normal_force_and_stiffness(overlap_m, radius_m, young_pa, poisson, partner_radius_m, base,
+                                      rms_roughness_m, roughness_exponent, transition_alpha)[0]
 
 
 def normal_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
                      partner_radius_m: ArrayLike = RIGID_PLANE, base: str = "hertz",
                      rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M, roughness_exponent: float = DEFAULT_EXPONENT,
                      transition_alpha: float = DEFAULT_TRANSITION_ALPHA) -> np.ndarray:
-    """dF/d(delta) [N/m], continuous at delta_T by construction."""
-    overlap = np.clip(np.asarray(overlap_m, dtype=float), 0.0, None)
-    if rms_roughness_m == 0.0:
-        return _base_stiffness(base, overlap, radius_m, young_pa, poisson, partner_radius_m)
-    joint = transition(radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m, roughness_exponent,
-                       transition_alpha)
-    light = (roughness_exponent * joint["force_n"] / joint["overlap_m"]
-             * (overlap / joint["overlap_m"]) ** (roughness_exponent - 1.0))
-    return _join(overlap < joint["overlap_m"], light, _base_stiffness, base, overlap - joint["offset_m"],
-                 radius_m, young_pa, poisson, partner_radius_m)
+    """dF/d(delta) [N/m]: p F_T/delta_T (delta/delta_T)^(p-1) below delta_T, k_base(delta - delta_0) above;
+    continuous at delta_T by construction."""
+    return normal_force_and_stiffness(overlap_m, radius_m, young_pa, poisson, partner_radius_m, base,
+                                      rms_roughness_m, roughness_exponent, transition_alpha)[1]
 
 
 def normal_force_and_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
@@ -148,28 +136,18 @@ def normal_force_and_stiffness(overlap_m: ArrayLike, radius_m: ArrayLike, young_
                                rms_roughness_m: float = DEFAULT_RMS_ROUGHNESS_M,
                                roughness_exponent: float = DEFAULT_EXPONENT,
                                transition_alpha: float = DEFAULT_TRANSITION_ALPHA) -> tuple[np.ndarray, np.ndarray]:
-    """(F [N], dF/d(delta) [N/m]) of :func:`normal_force` and :func:`normal_stiffness` with the joint and the
-    base law (a root solve for Tatara) evaluated once."""
-    if rms_roughness_m == 0.0 or base == "hertz":
-        args = (overlap_m, radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m, roughness_exponent,
-                transition_alpha)
-        return normal_force(*args), normal_stiffness(*args)
+    """(F [N], dF/d(delta) [N/m]) of :func:`normal_force` and :func:`normal_stiffness`, the joint and the base
+    law (a root solve for Tatara) evaluated once."""
     overlap = np.clip(np.asarray(overlap_m, dtype=float), 0.0, None)
+    if rms_roughness_m == 0.0:
+        return _base_force_and_stiffness(base, overlap, radius_m, young_pa, poisson, partner_radius_m)
     joint = transition(radius_m, young_pa, poisson, partner_radius_m, base, rms_roughness_m, roughness_exponent,
                        transition_alpha)
     ratio = overlap / joint["overlap_m"]
     light_force = joint["force_n"] * ratio ** roughness_exponent
     light_stiffness = roughness_exponent * joint["force_n"] / joint["overlap_m"] * ratio ** (roughness_exponent - 1.0)
-    arrays = np.broadcast_arrays(overlap < joint["overlap_m"], light_force, light_stiffness,
-                                 overlap - joint["offset_m"],
-                                 *(np.asarray(v, dtype=float) for v in (radius_m, young_pa, poisson, partner_radius_m)))
-    is_light, force, stiffness, shifted, radius, young, nu, partner = arrays
-    force, stiffness = np.array(force, dtype=float), np.array(stiffness, dtype=float)
-    heavy = ~is_light
-    if np.any(heavy):
-        force[heavy], stiffness[heavy] = tatara.normal_force_and_stiffness(
-            np.maximum(shifted[heavy], 0.0), radius[heavy], young[heavy], nu[heavy], partner[heavy])
-    return force, stiffness
+    return _join(overlap < joint["overlap_m"], (light_force, light_stiffness), base, overlap - joint["offset_m"],
+                 radius_m, young_pa, poisson, partner_radius_m)
 
 
 def overlap_from_force(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike,
