@@ -16,6 +16,16 @@ def write_case(tmp_path, name, body):
     return path
 
 
+def assert_converged_on_the_analytic_grain(table, law, rtol: float) -> None:
+    """Finite, monotone in approach and K0, every equilibrium at residuals < 1e-9, and K0 equal to the analytic
+    single grain of the same law on the same levels (R = 1 mm, probe 1e-3)."""
+    assert np.isfinite(table.select_dtypes("number").to_numpy()).all()
+    assert (np.diff(table.wall_approach_m) > 0).all() and (np.diff(table.bulk_modulus_pa) > 0).all()
+    assert (table.stress_residual < 1e-9).all() and (table.law_residual < 1e-9).all()
+    curve = single_grain.reference_curve(law, table.sigma_target_pa, 1e-3, 1e-3)
+    np.testing.assert_allclose(table.bulk_modulus_pa, curve["bulk_modulus_pa"], rtol=rtol)
+
+
 @pytest.mark.parametrize("nu", [0.0, 0.49, 0.499])
 def test_extreme_nu_from_1_kpa_to_500_mpa(run_case, tmp_path, nu):
     case = write_case(tmp_path, "extreme", f"""
@@ -27,12 +37,8 @@ sigma_max_pa = 5.0e8
 n_levels = 9
 """)
     ((table, sidecar),) = run_case(case).values()
-    assert np.isfinite(table.select_dtypes("number").to_numpy()).all()
-    assert (np.diff(table.wall_approach_m) > 0).all() and (np.diff(table.bulk_modulus_pa) > 0).all()
-    assert (table.stress_residual < 1e-9).all() and (table.law_residual < 1e-9).all()
     run = load_case(case)[0]
-    curve = single_grain.reference_curve(run.contact_law(), table.sigma_target_pa, 1e-3, 1e-3)
-    np.testing.assert_allclose(table.bulk_modulus_pa, curve["bulk_modulus_pa"], rtol=1e-6)
+    assert_converged_on_the_analytic_grain(table, run.contact_law(), rtol=1e-6)
     # At 500 MPa the overlap passes 5 % of R (8 % at nu = 0): the run must say so, not stay silent.
     strain = table.wall_approach_m.iloc[-1] / 1e-3
     assert strain > 0.05
@@ -102,14 +108,9 @@ sigma_max_pa = 2.0e8
 n_levels = 9
 """)
     ((table, sidecar),) = run_case(case).values()
-    assert np.isfinite(table.select_dtypes("number").to_numpy()).all()
-    assert (np.diff(table.wall_approach_m) > 0).all() and (np.diff(table.bulk_modulus_pa) > 0).all()
-    assert (table.stress_residual < 1e-9).all() and (table.law_residual < 1e-9).all()
     assert (table.wall_force_n > 0).all()  # no tensile or lost contact
-    run = load_case(case)[0]
-    law = run.contact_law()
-    curve = single_grain.reference_curve(law, table.sigma_target_pa, 1e-3, 1e-3)
-    np.testing.assert_allclose(table.bulk_modulus_pa, curve["bulk_modulus_pa"], rtol=1e-5)
+    law = load_case(case)[0].contact_law()
+    assert_converged_on_the_analytic_grain(table, law, rtol=1e-5)
     # the levels span the transition: rough at the bottom (GJM alpha > 0.05), Hertz-like at the top
     alpha = law.roughness_parameter(table.wall_force_n.to_numpy(), 1e-3)
     assert alpha[0] > 0.05 > alpha[-1]
