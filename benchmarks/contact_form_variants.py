@@ -19,8 +19,6 @@ with its load average.
 from __future__ import annotations
 
 import argparse
-import csv
-import os
 import sys
 import time
 from pathlib import Path
@@ -30,7 +28,7 @@ sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1]))
 from yade import O  # noqa: E402
 
 from analysis.cases import expand_sweep, stress_levels  # noqa: E402
-from benchmarks.packing_performance import case  # noqa: E402
+from benchmarks.packing_performance import append_row, case  # noqa: E402
 from yade_scripts import law_adapter, loading, packing  # noqa: E402
 
 RESULTS = Path(sys.argv[0]).resolve().parents[1] / "benchmarks" / "results" / "contact_form_variants.csv"
@@ -74,15 +72,7 @@ def measure(law_key: str, form: str, damping: float, seed: int, grains: int) -> 
 
 
 def write(row: dict) -> None:
-    row = {**row, "load_average": f"{os.getloadavg()[0]:.2f}",
-           "when_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
-    new = not RESULTS.exists()
-    with RESULTS.open("a", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=COLUMNS)
-        if new:
-            writer.writeheader()
-        writer.writerow(row)
-    print(" ".join(f"{k}={row[k]}" for k in COLUMNS), flush=True)
+    append_row(RESULTS, COLUMNS, row)
 
 
 def main(argv: list[str]) -> int:

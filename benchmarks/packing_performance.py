@@ -49,17 +49,22 @@ def case(grains: int, law: dict | None = None, ranges=None, **packing_table) -> 
             "numerics": {"residual_tolerance": 1e-4, "check_interval": 50, "max_steps_per_level": 400_000}}
 
 
-def write(row: dict) -> None:
+def append_row(path: Path, columns: list[str], row: dict) -> None:
+    """Append one benchmark row (with the load average and time) to ``path`` and print it."""
     row = {**row, "load_average": f"{os.getloadavg()[0]:.2f}",
            "when_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    new = not RESULTS.exists()
-    with RESULTS.open("a", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=COLUMNS, extrasaction="ignore")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    new = not path.exists()
+    with path.open("a", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=columns, extrasaction="ignore")
         if new:
             writer.writeheader()
         writer.writerow(row)
-    print(" ".join(f"{k}={row.get(k, '')}" for k in COLUMNS), flush=True)
+    print(" ".join(f"{k}={row.get(k, '')}" for k in columns), flush=True)
+
+
+def write(row: dict) -> None:
+    append_row(RESULTS, COLUMNS, row)
 
 
 def prep(grains: int, variant: str, **packing_table) -> None:
