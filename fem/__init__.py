@@ -21,4 +21,3 @@ REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("XDG_CACHE_HOME", str(REPOSITORY_ROOT / ".cache"))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-MATERIAL_MODEL = "fem_neo_hookean"

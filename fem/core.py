@@ -27,7 +27,9 @@ PENALTY_FACTOR = 1.0e4
 # The penalty's kink at g = 0 is rounded over a width of this fraction of the peak penetration,
 # which keeps Newton from cycling between contact sets (see smoothed_positive_part).
 SMOOTHING_FRACTION = 0.1
-MATERIAL = "neo_hookean"  # or "linear" (small strain, for the material-model comparison only)
+MATERIALS = ("neo_hookean", "hencky", "linear")
+MATERIAL = "neo_hookean"  # the study's; "hencky" and "linear" are the material-model candidates (docs/fem.md)
+HENCKY_SERIES_TERMS = 6  # odd powers Y, Y^3, ..., Y^11 of the artanh series of ln C (see hencky_energy)
 VOLUME_QUADRATURE_DEGREE = 4
 CONTACT_QUADRATURE_DEGREE = 6
 NEWTON_RELATIVE_TOLERANCE = 1.0e-8  # residual norm / plate force scale (Hertz force at delta)
@@ -62,11 +64,44 @@ def linear_elastic_energy(deformation_gradient, shear_pa: float, poisson: float)
     return shear_pa * ufl.inner(strain, strain) + 0.5 * lam * ufl.tr(strain) ** 2
 
 
+def hencky_energy(deformation_gradient, shear_pa: float, poisson: float):
+    """Hencky's logarithmic-strain energy psi = G H:H + lambda/2 (tr H)^2, H = (1/2) ln C, C = F^T F [J/m^3].
+
+    Why: Abaqus' linear elasticity under NLGEOM (the paper's material) is hypoelastic, sigma's Jaumann rate =
+    C : D; integrated along a path whose principal axes do not turn it gives the stress C : ln V, Hencky's law
+    (e.g. Xiao, Bruhns & Meyers 1997, Acta Mech. 124, 89-105, on the log rate; Bonet & Wood 2008, sec. 6.6, the
+    Hencky material). UFL has no matrix logarithm, so ln C = 2 artanh(Y) = 2 sum_k Y^(2k+1) / (2k+1) with
+    Y = (C - I)(C + I)^-1 (a function of C, hence symmetric and commuting with C); a principal stretch^2 c gives
+    y = (c - 1)/(c + 1), |y| < 0.25 for c in [0.6, 1.67] (strains to ~25 %), where HENCKY_SERIES_TERMS = 6 odd
+    powers leave a relative error below 1e-8 of ln c. At small strain psi is Hooke's energy, as neo-Hookean."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    lam = lame_lambda(shear_pa, poisson)
+    dimension = deformation_gradient.ufl_shape[0]
+    identity = ufl.Identity(dimension)
+    cauchy_green = deformation_gradient.T * deformation_gradient
+    ratio = (cauchy_green - identity) * ufl.inv(cauchy_green + identity)
+    square = ratio * ratio
+    power, series = ratio, ratio
+    for term in range(1, HENCKY_SERIES_TERMS):
+        power = power * square
+        series = series + power / (2.0 * term + 1.0)
+    hencky = series  # H = (1/2) ln C = artanh(Y)
+    return shear_pa * ufl.inner(hencky, hencky) + 0.5 * lam * ufl.tr(hencky) ** 2
+
+
 def strain_energy(deformation_gradient, shear_pa: float, poisson: float):
-    """The material of the runs: MATERIAL = "neo_hookean" (default) or "linear" (comparison only)."""
+    """The material of the runs: MATERIAL = "neo_hookean" (default), "hencky" or "linear" (candidates)."""
     if MATERIAL == "linear":
         return linear_elastic_energy(deformation_gradient, shear_pa, poisson)
+    if MATERIAL == "hencky":
+        return hencky_energy(deformation_gradient, shear_pa, poisson)
     return neo_hookean_energy(deformation_gradient, shear_pa, poisson)
+
+
+def material_label() -> str:
+    """The ``law`` label of FEM rows: fem_<material> (the study's: fem_neo_hookean)."""
+    return f"fem_{MATERIAL}"
 
 
 def positive_part(value):

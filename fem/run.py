@@ -1,7 +1,7 @@
 """Command line of the FEM single-grain references.
 
     /usr/bin/python3 -m fem.run --study                 # six nu, both ranges -> reference/fem_package/
-    /usr/bin/python3 -m fem.run --case cases/X.toml [--nu 0.2] [--levels 5] [--out DIR]
+    /usr/bin/python3 -m fem.run --case cases/X.toml [--nu 0.2] [--levels 5] [--material hencky] [--out DIR]
     /usr/bin/python3 -m fem.run --uniaxial [--nu 0.2 ...] [--out DIR]   # F, U(R) vs strain 0-5 %
 
 Run it single-threaded and niced: OMP_NUM_THREADS=1 nice -n 10 /usr/bin/python3 -m fem.run ...
@@ -32,7 +32,7 @@ PUBLISHED_EXPONENTS = {(0, 0.01): 0.3488, (0, 0.49): 0.3650, (1, 0.01): 0.3999, 
 
 
 def fem_settings(elements_per_contact_radius: float, probe_approach: float) -> dict:
-    return {"material_model": fem.MATERIAL_MODEL, "element": "P2 Lagrange tetrahedra, curved (order-2) geometry",
+    return {"material_model": core.material_label(), "element": "P2 Lagrange tetrahedra, curved (order-2) geometry",
             "model": "octant, three symmetry planes, three rigid frictionless penalty plates",
             "elements_per_contact_radius": elements_per_contact_radius,
             "contact_zone_factor": fmesh.CONTACT_ZONE_FACTOR, "far_size_fraction": fmesh.FAR_SIZE_FRACTION,
@@ -75,7 +75,7 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
                                  "error": str(error)})
                 log(f"{run.run_id} range {range_index} level {level_index}: FAILED {error}")
                 continue
-            row = {"run_id": run.run_id, "packing": "single_grain", "law": fem.MATERIAL_MODEL,
+            row = {"run_id": run.run_id, "packing": "single_grain", "law": core.material_label(),
                    "poisson_ratio": nu, "range_index": range_index, "level_index": level_index,
                    "sigma_target_pa": target, "effective_stress_pa": level.effective_stress_pa,
                    "wall_approach_m": level.wall_approach_m, "wall_force_n": level.wall_force_n,
@@ -128,9 +128,12 @@ def main(argv=None) -> int:
     parser.add_argument("--elements-per-contact-radius", type=float, default=fmesh.ELEMENTS_PER_CONTACT_RADIUS)
     parser.add_argument("--probe-approach", type=float, default=0.0,
                         help="0: exact tangent K0 (default); h > 0: secant of delta(1 -+ h)")
+    parser.add_argument("--material", choices=core.MATERIALS, default=core.MATERIAL,
+                        help="grain material (default: the study's neo_hookean; hencky and linear are candidates)")
     parser.add_argument("--out", type=Path, help="output directory (default: reference/fem_package/ for --study "
                                                  "and --uniaxial, else the case's outputs.directory)")
     args = parser.parse_args(argv)
+    core.MATERIAL = args.material
     if args.out:
         allow_root(args.out)  # an output folder named on the command line
     if args.uniaxial:
