@@ -408,6 +408,30 @@ def test_lateral_coupling_uses_the_contact_geometry_and_reaches_its_fixed_point(
         assert result["coupled_over_pair_max"] == 1.0
     else:
         assert result["coupled_over_pair_max"] > 1.01
+    # the light contacts (L > 0.05 u at the update), their grains moved by 2 % of the overlap, carry the coupled law
+    # one step later, the offsets following their grains' other forces: 5e-8 per contact (the normals are held at
+    # the update's); without the hook their constants are 7e-5 off it
+    assert result["light_contacts"] > 0 and result["light_ratio"] == 0.05
+    assert result["light_offset_to_overlap_min"] > 0.05
+    assert result["light_rel_diff_max"] < 1e-6
+
+
+def test_poisson_corrected_random_packing_settles_at_the_hertz_damping(run_case):
+    """Tatara + lateral extension at nu = 0.49 in a random packing at damping 0.2, 0.1-100 MPa: with the light
+    contacts re-imposed every step every level settles within the case's 40 000 steps; without (light_contact_ratio
+    = 0) the 31.6 MPa level stalls at a stress residual of ~4e-4 and the run fails (benchmarks/results/
+    packing_performance_notes.md). The hook runs right after the InteractionLoop; K0 rises with sigma' faster than
+    Hertz's 1/3."""
+    table, sidecar = only(run_case(SMOKE / "packing_random_poisson_smoke.toml"))
+    assert sidecar["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop", "PyRunner",
+                                  "GlobalStiffnessTimeStepper", "TriaxialStressController", "NewtonIntegrator"]
+    assert sidecar["case"]["numerics"]["damping"] == 0.2 and len(table) == 7
+    assert (table.steps < 40_000).all() and (table.stress_residual < 1e-4).all()
+    assert (table.law_residual < 1e-3).all()  # the largest contact's; the test's force-weighted one is below 1e-4
+    stress, bulk = table.effective_stress_pa.to_numpy(), table.bulk_modulus_pa.to_numpy()
+    measured = np.isfinite(bulk)
+    assert measured.sum() >= 5
+    assert fit_power_law(stress[measured], bulk[measured]).exponent > 0.36
 
 
 @pytest.mark.parametrize("smoke, tolerance", [("packing_sc_smoke", 1e-6), ("packing_fcc_smoke", 1e-6),

@@ -42,8 +42,8 @@ from yade_scripts.law_adapter import SELF_CONSISTENT_CHANGE, LawAdapter
 from yade_scripts.progress import Progress
 from yade_scripts.scene import (COMPACTION_WALL_STEP, LOADING_WALL_STEP, RANDOM_SELF_CONSISTENT_CHANGE,
                                 WALL_STIFFNESS_RATIO, EquilibriumTest, Scene, collider, interaction_loop,
-                                largest_force_exponent, law_hooks, make_law_adapter, newton_integrator,
-                                pair_contact_timestep, servo_stress_damping, servo_update_interval, set_friction,
+                                largest_force_exponent, law_hooks, light_contact_hooks, make_law_adapter,
+                                newton_integrator, pair_contact_timestep, servo_stress_damping, servo_update_interval, set_friction,
                                 stiffness_timestepper, stress_servo, wall_boxes, wall_contact_timestep)
 
 
@@ -61,6 +61,7 @@ class Recipe:
     compaction: bool  # compact a gas before the first level
     equilibrium: str  # "single_grain" or "assembly": which EquilibriumTest (equilibrium_test)
     lateral_fixed_point_change: float  # where the lateral-extension fixed point of an update stops
+    light_contact_hook: bool = False  # lateral extension: the light contacts get the law every step (random packings)
     periodic: bool = False  # YADE's periodic cell under PeriTriaxController, no walls (build_periodic_scene)
 
 
@@ -73,7 +74,8 @@ RECIPES: dict[tuple[str, str], Recipe] = {
                                  equilibrium="assembly", lateral_fixed_point_change=SELF_CONSISTENT_CHANGE),
     ("random", "walls"): Recipe(rigid_walls=True, collider=True, explicit_contacts=False, tangent_hook=False,
                                 stiffness_timestepper=True, law_following_servo=True, compaction=True,
-                                equilibrium="assembly", lateral_fixed_point_change=RANDOM_SELF_CONSISTENT_CHANGE),
+                                equilibrium="assembly", lateral_fixed_point_change=RANDOM_SELF_CONSISTENT_CHANGE,
+                                light_contact_hook=True),
     ("lattice", "periodic"): Recipe(rigid_walls=False, collider=True, explicit_contacts=False, tangent_hook=False,
                                     stiffness_timestepper=False, law_following_servo=False, compaction=False,
                                     equilibrium="assembly", lateral_fixed_point_change=SELF_CONSISTENT_CHANGE,
@@ -81,8 +83,16 @@ RECIPES: dict[tuple[str, str], Recipe] = {
     ("random", "periodic"): Recipe(rigid_walls=False, collider=True, explicit_contacts=False, tangent_hook=False,
                                    stiffness_timestepper=True, law_following_servo=False, compaction=True,
                                    equilibrium="assembly", lateral_fixed_point_change=RANDOM_SELF_CONSISTENT_CHANGE,
-                                   periodic=True),
+                                   periodic=True, light_contact_hook=True),
 }
+
+
+def light_contact_ratio(run: Run, recipe: Recipe, law: ContactLaw, force_offsets: bool) -> float:
+    """numerics.light_contact_ratio where the scene has light contacts to re-impose (a lateral-extension law in the
+    two-constant form, in a random packing), else 0 (no hook)."""
+    if not (recipe.light_contact_hook and law.lateral_extension and force_offsets):
+        return 0.0
+    return run.numerics.light_contact_ratio
 
 
 def uses_force_offsets(law: ContactLaw, assembly: bool) -> bool:
@@ -165,7 +175,7 @@ def engines(run: Run, recipe: Recipe, adapter: LawAdapter, grain_count: int, ser
     """The engine list, in YADE's order: reset forces, (collide), interact, (hooks), (time step), servo, integrate."""
     loop = interaction_loop(sphere_pairs=grain_count > 1, never_erase=recipe.explicit_contacts,
                             include_adhesion=adapter.force_offsets)
-    hooks = law_hooks(adapter) if recipe.tangent_hook else []
+    hooks = (law_hooks(adapter) if recipe.tangent_hook else []) + light_contact_hooks(adapter)
     return [ForceResetter(), *([collider()] if recipe.collider else []), loop, *hooks,
             *([stepper] if stepper is not None else []), servo, newton_integrator(run.numerics.damping)]
 
@@ -182,10 +192,12 @@ def build_periodic_scene(run: Run, recipe: Recipe, progress: Progress) -> Scene:
     grain_material, wall_material = materials(run, recipe)
     grain_ids = [O.bodies.append(utils.sphere(tuple(centre), float(radius), material=grain_material))
                  for centre, radius in zip(grains.centres_m, grains.radii_m)]
-    adapter = make_law_adapter(law, grain_ids, grains.radii_m, [], force_offsets=uses_force_offsets(law, True),
+    offsets = uses_force_offsets(law, True)
+    adapter = make_law_adapter(law, grain_ids, grains.radii_m, [], force_offsets=offsets,
                                tangent_servo=False, self_consistent_change=recipe.lateral_fixed_point_change,
                                proportional_loading_tangent=run.numerics.lateral_extension_tangent ==
-                               "proportional_loading")
+                               "proportional_loading",
+                               light_contact_ratio=light_contact_ratio(run, recipe, law, offsets))
     start_dt = fixed_timestep(run, recipe, law, grains)
     controller = cell.cell_controller(float(sum(O.bodies[body].state.mass for body in grain_ids)))
     stepper = None
@@ -194,7 +206,8 @@ def build_periodic_scene(run: Run, recipe: Recipe, progress: Progress) -> Scene:
         stepper = stiffness_timestepper(exponent, start_dt, run.packing.density_scaling)
     loop = interaction_loop(sphere_pairs=True, never_erase=False, include_adhesion=adapter.force_offsets)
     O.engines = [ForceResetter(), cell.periodic_collider(not recipe.compaction, float(np.max(grains.radii_m))), loop,
-                 *([stepper] if stepper is not None else []), controller, newton_integrator(run.numerics.damping)]
+                 *light_contact_hooks(adapter), *([stepper] if stepper is not None else []), controller,
+                 newton_integrator(run.numerics.damping)]
     O.dt = start_dt * run.numerics.timestep_factor
     scene = Scene(run, law, grain_ids, [], 0.0, controller, adapter, float(np.max(grains.radii_m)),
                   equilibrium_test(run, recipe), radii_m=grains.radii_m, radius_by_body=adapter.radius_by_body,
@@ -228,11 +241,13 @@ def build_scene(run: Run, progress: Progress | None = None) -> Scene:
     half_thickness = float(np.max(grains.radii_m))
     wall_ids = wall_boxes(grains.box_half_size_m, half_thickness, wall_material)
     assembly = run.kind.is_assembly
+    offsets = uses_force_offsets(law, assembly)
     adapter = make_law_adapter(law, grain_ids, grains.radii_m, wall_ids,
-                               force_offsets=uses_force_offsets(law, assembly), tangent_servo=recipe.tangent_hook,
+                               force_offsets=offsets, tangent_servo=recipe.tangent_hook,
                                self_consistent_change=recipe.lateral_fixed_point_change,
                                proportional_loading_tangent=assembly and
-                               run.numerics.lateral_extension_tangent == "proportional_loading")
+                               run.numerics.lateral_extension_tangent == "proportional_loading",
+                               light_contact_ratio=light_contact_ratio(run, recipe, law, offsets))
     start_dt = fixed_timestep(run, recipe, law, grains)
     servo, stepper = servo_and_stepper(run, recipe, law, grains, wall_ids, start_dt)
     O.engines = engines(run, recipe, adapter, len(grain_ids), servo, stepper)

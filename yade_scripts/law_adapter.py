@@ -14,6 +14,14 @@ makes it carry the force of any law of :mod:`analysis.contact` at that overlap. 
   (``numerics.lateral_extension_tangent``, :func:`analysis.contact.lateral_extension.proportional_loading_tangent`):
   the offsets then grow with the forces between updates as well.
 
+Light contacts of lateral-extension laws: a contact whose offset L is comparable to its geometric overlap u (a light
+grain pressed mostly by its neighbours' bulges) has a two-constant form with ~(1 + L/u) times the curvature of the
+law f(u + L), so between updates it falls far behind the law and each update puts it back at a fixed overlap. In a
+random packing at damping 0.2 that work feeds a steady vibration that stalls the levels above ~30 MPa. So after each
+update the contacts with L > ``light_contact_ratio`` u are remembered (grain pairs and wall contacts), and a per-step
+hook (:meth:`LawAdapter.reimpose_light_contacts`) re-imposes f(u + L) on them, L from the current forces of their
+grains' other contacts (the normals held at the update's) (benchmarks/results/packing_performance_notes.md).
+
 The law residual max |F_yade - F_law(un)| / mean F_law is part of every equilibrium test, so no
 contact can carry a stale or default stiffness at a recorded state.
 
@@ -65,11 +73,30 @@ class ContactArrays:
     law_constants: dict = field(default_factory=dict)  # ContactLaw.pair_constants of these contacts
     yade_shear_stiffness_n_per_m: np.ndarray | None = None  # MindlinPhys.ks (custom laws only)
     frictional_grains: bool = False  # the grains' material has friction: grain pairs' ks carry force (custom laws)
+    interactions: list = field(default_factory=list)  # the Interaction objects of ``phys`` (the light-contact hook's)
 
     @property
     def grain_pair(self) -> np.ndarray:
         """Contacts between two grains (a wall's partner radius is inf)."""
         return np.isfinite(self.partner_radius_m)
+
+
+@dataclass
+class LightContacts:
+    """The contacts the per-step hook re-imposes between updates (:meth:`LawAdapter.reimpose_light_contacts`)."""
+
+    interactions: list  # their Interaction objects (one that YADE erased since is skipped: not isReal)
+    offsets_m: np.ndarray  # lateral-extension offset L of each, held at the update's value
+    radius_m: np.ndarray
+    partner_radius_m: np.ndarray
+    force_guess_n: np.ndarray  # the last imposed force: starts Tatara's root solve
+    law_constants: dict
+    friction_coefficient: float | None  # tan(phi) of frictional grains (the Coulomb limit follows the offset)
+    coupling: LateralCoupling | None = None  # the update's: the offsets from the forces of every contact
+    forces_n: np.ndarray | None = None  # every contact's force, the support's refreshed each step
+    light_index: np.ndarray | None = None  # the light contacts among all the update's contacts
+    support_index: np.ndarray | None = None  # the contacts sharing a grain with a light one (their L's inputs)
+    support_interactions: list = field(default_factory=list)
 
 
 # Largest attractive offset a / F (see force_offset): 1/3 matches the tangent of laws up to force exponent 2
@@ -85,14 +112,17 @@ class LawAdapter:
 
     def __init__(self, law: ContactLaw, wall_ids: list[int], radius_by_body: np.ndarray,
                  deformable_by_body: np.ndarray, force_offsets: bool = False, tangent_servo: bool = True,
-                 self_consistent_change: float = SELF_CONSISTENT_CHANGE, proportional_loading_tangent: bool = False):
+                 self_consistent_change: float = SELF_CONSISTENT_CHANGE, proportional_loading_tangent: bool = False,
+                 light_contact_ratio: float = 0.0):
         """``wall_ids`` in the servo's order (left, right, bottom, top, back, front): wall i faces axis i // 2.
 
         ``force_offsets``: the two-constant contact form (see :meth:`update`); ``tangent_servo``: the scene has
         the per-step hook that gives the servo the law's wall tangents (only non-Hertz laws use it);
         ``self_consistent_change``: where the lateral-extension fixed point stops (:meth:`self_consistent_forces`);
         ``proportional_loading_tangent``: the coupled tangent between updates
-        (``numerics.lateral_extension_tangent = "proportional_loading"``).
+        (``numerics.lateral_extension_tangent = "proportional_loading"``); ``light_contact_ratio``: contacts with a
+        lateral-extension offset above this fraction of their overlap get the law every step (module docstring;
+        0: never, ``numerics.light_contact_ratio``).
         """
         self.law = law
         # With Law2...Mindlin.includeAdhesion, Fn = kno un^1.5 - adhesionForce: two constants per contact
@@ -120,6 +150,8 @@ class LawAdapter:
         self.governs_tangential = not law.is_stock_hertz
         self.self_consistent_change = self_consistent_change
         self.proportional_loading_tangent = proportional_loading_tangent
+        self.light_contact_ratio = light_contact_ratio
+        self.light_contacts: LightContacts | None = None  # of the last update (remember_light_contacts)
 
     def governed_interactions(self) -> list:
         """The real interactions the law governs, fetched without a Python pass over virtual ones: for
@@ -154,7 +186,8 @@ class LawAdapter:
         radius = self.radius_by_body[body1]
         partner = np.where(self.is_wall[body2], np.inf, self.radius_by_body[body2])
         contacts = ContactArrays(phys, overlap, radius, partner, force, body1, body2,
-                                 yade_shear_stiffness_n_per_m=shear_stiffness, frictional_grains=frictional)
+                                 yade_shear_stiffness_n_per_m=shear_stiffness, frictional_grains=frictional,
+                                 interactions=interactions)
         if self.force_offsets and phys:  # the law is then evaluated several times for these contacts
             contacts.law_constants = self.law.pair_constants(radius, partner)
         if self.law.lateral_extension and phys:
@@ -279,6 +312,7 @@ class LawAdapter:
                     physics.adhesionForce = extra
             if contacts.frictional_grains:
                 self.impose_coulomb_limit(contacts, target, offset, positive)
+            self.remember_light_contacts(contacts, law_overlap, target, positive)
         else:
             kno[positive] = target[positive] / contacts.overlap_m[positive] ** 1.5
             for physics, value, is_positive in zip(contacts.phys, kno.tolist(), positive.tolist()):
@@ -347,6 +381,69 @@ class LawAdapter:
         offset[positive] = np.minimum(ATTRACTIVE_OFFSET_RATIO * target[positive],
                                       tangent[positive] * u / 1.5 - target[positive])
         return offset
+
+    def remember_light_contacts(self, contacts: ContactArrays, law_overlap: np.ndarray, force_n: np.ndarray,
+                                positive: np.ndarray) -> None:
+        """After an update: the contacts whose lateral-extension offset L exceeds ``light_contact_ratio`` times their
+        geometric overlap, with L, the imposed forces and the contacts their L depends on, for
+        :meth:`reimpose_light_contacts` (none without lateral extension or with the ratio 0)."""
+        if self.light_contact_ratio <= 0 or contacts.coupling is None:
+            self.light_contacts = None
+            return
+        offset = law_overlap - contacts.overlap_m
+        light = np.flatnonzero(positive & (offset > self.light_contact_ratio * contacts.overlap_m))
+        count = contacts.overlap_m.size
+        constants = {name: value[light] if isinstance(value, np.ndarray) and value.shape[:1] == (count,) else value
+                     for name, value in contacts.law_constants.items()}
+        friction = (math.tan(float(O.bodies[int(contacts.body1[0])].material.frictionAngle))
+                    if contacts.frictional_grains else None)
+        bodies = np.zeros(contacts.coupling.nbodies, dtype=bool)
+        bodies[contacts.body1[light]] = bodies[contacts.body2[light]] = True
+        support = np.flatnonzero(bodies[contacts.body1] | (bodies[contacts.body2] & contacts.grain_pair))
+        self.light_contacts = LightContacts([contacts.interactions[index] for index in light.tolist()],
+                                            offset[light], contacts.radius_m[light],
+                                            contacts.partner_radius_m[light], force_n[light], constants, friction,
+                                            contacts.coupling, np.array(force_n, dtype=float), light, support,
+                                            [contacts.interactions[index] for index in support.tolist()])
+
+    def reimpose_light_contacts(self) -> None:
+        """PyRunner hook, every step: the two constants of each remembered light contact refitted to the pair law
+        f(u + L) and its slope at its current overlap u (as :meth:`update` does for every contact), L from the forces
+        YADE carries now at the contacts sharing a grain with a light one. One Python pass over those contacts, so
+        the cost grows with their number, not the packing's."""
+        light = self.light_contacts
+        if light is None or not light.interactions:
+            return
+        live = [index for index, interaction in enumerate(light.interactions) if interaction.isReal]
+        if not live:
+            return
+        live_index = np.array(live)
+        if light.coupling is not None:  # the offsets follow the support's forces (their grains' other contacts)
+            light.forces_n[light.support_index] = [float(interaction.phys.normalForce.norm()) if interaction.isReal
+                                                   else 0.0 for interaction in light.support_interactions]
+            light.offsets_m = light.coupling.offsets(light.forces_n)[light.light_index]
+        overlap = np.array([float(light.interactions[index].geom.penetrationDepth) for index in live])
+        loaded = overlap > 0
+        if not np.any(loaded):
+            return
+        chosen, overlap = live_index[loaded], overlap[loaded]
+        count = len(light.interactions)
+        constants = {name: value[chosen] if isinstance(value, np.ndarray) and value.shape[:1] == (count,) else value
+                     for name, value in light.law_constants.items()}
+        force, tangent = self.law.normal_force_and_stiffness(overlap + light.offsets_m[chosen], light.radius_m[chosen],
+                                                             light.partner_radius_m[chosen],
+                                                             light.force_guess_n[chosen], constants=constants)
+        if self.proportional_loading_tangent:  # the tangent the update gives every contact of such a case
+            tangent = proportional_loading_tangent(tangent, force, light.offsets_m[chosen])
+        offset = np.minimum(ATTRACTIVE_OFFSET_RATIO * force, tangent * overlap / 1.5 - force)
+        kno = (force + offset) / overlap ** 1.5
+        light.force_guess_n[chosen] = force
+        for index, value, extra, total in zip(chosen.tolist(), kno.tolist(), offset.tolist(), (force + offset).tolist()):
+            physics = light.interactions[index].phys
+            physics.kno = value
+            physics.adhesionForce = extra
+            if light.friction_coefficient is not None and total > 0:
+                physics.tangensOfFrictionAngle = light.friction_coefficient * (total - extra) / total
 
     def _remember_wall_tangents(self, contacts: ContactArrays, law_overlap: np.ndarray, kno: np.ndarray,
                                 positive: np.ndarray) -> None:

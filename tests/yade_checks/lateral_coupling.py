@@ -8,7 +8,10 @@ Equilibrates the case's packing (Tatara + lateral extension) at 1 MPa, then reco
     each set of normals, relative to the largest offset;
 (2) after one more law update, how far the forces YADE now carries, kno u^1.5 - adhesionForce, are from the
     coupled law's fixed point F = F_law(u + L(F)), evaluated independently with analysis.contact, and how far
-    the tangent they carry until the next update is from the one numerics.lateral_extension_tangent asks for.
+    the tangent they carry until the next update is from the one numerics.lateral_extension_tangent asks for;
+(3) after one more step (its light-contact hook re-imposes the contacts with L > numerics.light_contact_ratio u),
+    how far the light contacts' kno u^1.5 - adhesionForce at their new overlap is from F_law(u + L), L from the
+    forces YADE carries at every contact after that step (analysis.contact, ScGeom normals).
 """
 import json
 import sys
@@ -17,7 +20,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[2]))  # YADE's execfile: the repo without PYTHONPATH
 
 import numpy as np  # noqa: E402
-from yade import O  # noqa: E402
+from yade import O, Vector3  # noqa: E402
 
 from analysis.cases import load_case  # noqa: E402
 from analysis.contact import lateral_extension  # noqa: E402
@@ -28,6 +31,41 @@ from yade_scripts.launcher import run_main  # noqa: E402
 
 def geometric_normals(adapter) -> np.ndarray:
     return np.array([[float(c) for c in interaction.geom.normal] for interaction in adapter.governed_interactions()])
+
+
+def light_contact_check(adapter) -> dict:
+    """(3) of the module docstring: one step after an update, the light contacts against the coupled law."""
+    remembered = adapter.light_contacts
+    ratio_at_update = remembered.offsets_m / np.array([float(i.geom.penetrationDepth) for i in remembered.interactions])
+    # move the grains of the light contacts by 2 % of their overlap, so the step changes their law forces (unhooked,
+    # their constants would then be off the law by ~3 % of the force)
+    for interaction in remembered.interactions:
+        grain = O.bodies[interaction.id2 if adapter.is_wall[interaction.id1] else interaction.id1]
+        grain.state.pos = grain.state.pos + Vector3(0.02 * float(interaction.geom.penetrationDepth), 0.0, 0.0)
+    O.step()  # the InteractionLoop, then the light-contact hook at the overlaps of this step
+    interactions = adapter.governed_interactions()
+    forces = np.array([float(i.phys.normalForce.norm()) for i in interactions])
+    ids = np.array([(i.id1, i.id2) for i in interactions])
+    swap = adapter.is_wall[ids[:, 0]]
+    body1, body2 = np.where(swap, ids[:, 1], ids[:, 0]), np.where(swap, ids[:, 0], ids[:, 1])
+    offsets = lateral_extension.contact_offsets(body1, body2, geometric_normals(adapter), forces,
+                                                adapter.radius_by_body, adapter.deformable_by_body,
+                                                adapter.law.young_pa, adapter.law.poisson)
+    position = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(body1, body2))}
+    carried, expected = [], []
+    for interaction, radius, partner in zip(remembered.interactions, remembered.radius_m, remembered.partner_radius_m):
+        first, second = (interaction.id2, interaction.id1) if adapter.is_wall[interaction.id1] else \
+            (interaction.id1, interaction.id2)
+        overlap = float(interaction.geom.penetrationDepth)
+        if not interaction.isReal or overlap <= 0:
+            continue
+        carried.append(float(interaction.phys.kno) * overlap ** 1.5 - float(interaction.phys.adhesionForce))
+        law_overlap = overlap + offsets[position[(int(first), int(second))]]
+        expected.append(float(adapter.law.normal_force(law_overlap, radius, partner)))
+    carried, expected = np.array(carried), np.array(expected)
+    return {"light_contacts": int(len(remembered.interactions)), "light_ratio": adapter.light_contact_ratio,
+            "light_offset_to_overlap_min": float(np.min(ratio_at_update)),
+            "light_rel_diff_max": float(np.max(np.abs(carried / expected - 1.0)))}
 
 
 def main(argv: list[str]) -> int:
@@ -66,7 +104,8 @@ def main(argv: list[str]) -> int:
         expected = lateral_extension.proportional_loading_tangent(pair_tangent, law_force,
                                                                   law_overlap - contacts.overlap_m)
     uncapped = loaded & (adhesion < 0.99 * law_force / 3.0)
-    Path(out_file).write_text(json.dumps({
+    light = light_contact_check(adapter)
+    Path(out_file).write_text(json.dumps({**light,
         "contacts": int(len(physics)), "loaded": int(loaded.sum()), "normal_angle_max": angle,
         "offset_rel_diff_max": float(np.max(np.abs(offsets - reference)) / np.max(reference)),
         "offset_to_overlap_max": float(np.max(reference[loaded] / contacts.overlap_m[loaded])),
