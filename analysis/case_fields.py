@@ -140,12 +140,14 @@ NUMERICS_FIELDS: dict[str, Field] = {
                                        "converges more reliably near the stress floor, at a higher cost per level "
                                        "(benchmarks/results/packing_performance_notes.md).",
                                        choices=("pair", "proportional_loading"), applies_to=("lattice", "random")),
-    "light_contact_ratio": Field(float, 0.05, "-",
+    "light_contact_ratio": Field(float, 0.0, "-",
                                  "Lateral-extension laws in random packings: contacts whose offset L exceeds this "
                                  "fraction of their geometric overlap u get the coupled law f(u + L) re-imposed every "
                                  "step between law updates, L following their grains' other forces (their "
                                  "two-constant form falls behind the law and feeds a vibration that stalls levels "
-                                 "above ~30 MPa at damping 0.2; yade_scripts.law_adapter). 0: never.",
+                                 "above ~30 MPa at damping 0.2; yade_scripts.law_adapter). 0: never (the default: "
+                                 "0.05 lets nu = 0.49 settle at damping 0.2 to 100 MPa at ~3x the Hertz run's CPU "
+                                 "time, benchmarks/results/packing_performance_notes.md).",
                                  check=in_interval(0.0, 1.0e3), applies_to=("random",)),
     "level_approach": Field(str, "servo", "-",
                             "Random packings in walls: how a level's equilibrium is reached from the last one. "

@@ -393,7 +393,8 @@ def test_lateral_coupling_uses_the_contact_geometry_and_reaches_its_fixed_point(
                     .replace('base = "hertz"', LAWS["tatara+lateral_extension"])
                     .replace("unbalanced_force_tolerance = 1.0e-3", "unbalanced_force_tolerance = 3.0e-3")
                     .replace("law_residual_tolerance = 1.0e-4", "law_residual_tolerance = 1.0e-3")
-                    .replace("check_interval = 50", f'check_interval = 50\nlateral_extension_tangent = "{tangent}"'))
+                    .replace("check_interval = 50", f'check_interval = 50\nlateral_extension_tangent = "{tangent}"\n'
+                                                    "light_contact_ratio = 0.05"))
     out = tmp_path / "lateral_coupling.json"
     run_yade(Path(__file__).parent / "yade_checks" / "lateral_coupling.py", case, out)
     result = json.loads(out.read_text())
@@ -409,17 +410,17 @@ def test_lateral_coupling_uses_the_contact_geometry_and_reaches_its_fixed_point(
     else:
         assert result["coupled_over_pair_max"] > 1.01
     # the light contacts (L > 0.05 u at the update), their grains moved by 2 % of the overlap, carry the coupled law
-    # one step later, the offsets following their grains' other forces: 5e-8 per contact (the normals are held at
-    # the update's); without the hook their constants are 7e-5 off it
+    # one step later, the offsets following their grains' other forces: 5e-7 per contact (the pair law expanded to
+    # second order about the update's overlap, the normals held); without the hook their constants are 7e-5 off it
     assert result["light_contacts"] > 0 and result["light_ratio"] == 0.05
     assert result["light_offset_to_overlap_min"] > 0.05
-    assert result["light_rel_diff_max"] < 1e-6
+    assert result["light_rel_diff_max"] < 5e-6
 
 
 def test_poisson_corrected_random_packing_settles_at_the_hertz_damping(run_case):
     """Tatara + lateral extension at nu = 0.49 in a random packing at damping 0.2, 0.1-100 MPa: with the light
-    contacts re-imposed every step every level settles within the case's 40 000 steps; without (light_contact_ratio
-    = 0) the 31.6 MPa level stalls at a stress residual of ~4e-4 and the run fails (benchmarks/results/
+    contacts re-imposed every step (light_contact_ratio = 0.05) every level settles within the case's 40 000 steps;
+    without (0, the default) the 31.6 MPa level stalls at a stress residual of ~4e-4 and the run fails (benchmarks/results/
     packing_performance_notes.md). The hook runs right after the InteractionLoop; K0 rises with sigma' faster than
     Hertz's 1/3."""
     table, sidecar = only(run_case(SMOKE / "packing_random_poisson_smoke.toml"))

@@ -83,20 +83,21 @@ class ContactArrays:
 
 @dataclass
 class LightContacts:
-    """The contacts the per-step hook re-imposes between updates (:meth:`LawAdapter.reimpose_light_contacts`)."""
+    """The contacts the per-step hook re-imposes between updates (:meth:`LawAdapter.reimpose_light_contacts`), with
+    the pair law expanded to second order about each one's law overlap at the update."""
 
     interactions: list  # their Interaction objects (one that YADE erased since is skipped: not isReal)
-    offsets_m: np.ndarray  # lateral-extension offset L of each, held at the update's value
-    radius_m: np.ndarray
-    partner_radius_m: np.ndarray
-    force_guess_n: np.ndarray  # the last imposed force: starts Tatara's root solve
-    law_constants: dict
+    offsets_m: np.ndarray  # lateral-extension offset L of each, refreshed every step
+    law_overlap_m: np.ndarray  # delta_0 = u + L at the update
+    force_n: np.ndarray  # f(delta_0)
+    stiffness_n_per_m: np.ndarray  # f'(delta_0)
+    curvature_n_per_m2: np.ndarray  # f''(delta_0)
     friction_coefficient: float | None  # tan(phi) of frictional grains (the Coulomb limit follows the offset)
-    coupling: LateralCoupling | None = None  # the update's: the offsets from the forces of every contact
-    forces_n: np.ndarray | None = None  # every contact's force, the support's refreshed each step
-    light_index: np.ndarray | None = None  # the light contacts among all the update's contacts
-    support_index: np.ndarray | None = None  # the contacts sharing a grain with a light one (their L's inputs)
-    support_interactions: list = field(default_factory=list)
+    coupling: LateralCoupling  # the update's: the offsets from the forces of every contact
+    forces_n: np.ndarray  # every contact's force, the support's refreshed each step
+    light_index: np.ndarray  # the light contacts among all the update's contacts
+    support_index: np.ndarray  # the contacts sharing a grain with a light one (their L's inputs)
+    support_interactions: list
 
 
 # Largest attractive offset a / F (see force_offset): 1/3 matches the tangent of laws up to force exponent 2
@@ -385,59 +386,56 @@ class LawAdapter:
     def remember_light_contacts(self, contacts: ContactArrays, law_overlap: np.ndarray, force_n: np.ndarray,
                                 positive: np.ndarray) -> None:
         """After an update: the contacts whose lateral-extension offset L exceeds ``light_contact_ratio`` times their
-        geometric overlap, with L, the imposed forces and the contacts their L depends on, for
+        geometric overlap, the pair law's force, slope and curvature at their law overlap (the curvature by a
+        central difference of the slope over 1e-4 of the overlap), and the contacts their L depends on, for
         :meth:`reimpose_light_contacts` (none without lateral extension or with the ratio 0)."""
         if self.light_contact_ratio <= 0 or contacts.coupling is None:
             self.light_contacts = None
             return
         offset = law_overlap - contacts.overlap_m
         light = np.flatnonzero(positive & (offset > self.light_contact_ratio * contacts.overlap_m))
-        count = contacts.overlap_m.size
-        constants = {name: value[light] if isinstance(value, np.ndarray) and value.shape[:1] == (count,) else value
-                     for name, value in contacts.law_constants.items()}
-        friction = (math.tan(float(O.bodies[int(contacts.body1[0])].material.frictionAngle))
-                    if contacts.frictional_grains else None)
         bodies = np.zeros(contacts.coupling.nbodies, dtype=bool)
         bodies[contacts.body1[light]] = bodies[contacts.body2[light]] = True
         support = np.flatnonzero(bodies[contacts.body1] | (bodies[contacts.body2] & contacts.grain_pair))
-        self.light_contacts = LightContacts([contacts.interactions[index] for index in light.tolist()],
-                                            offset[light], contacts.radius_m[light],
-                                            contacts.partner_radius_m[light], force_n[light], constants, friction,
-                                            contacts.coupling, np.array(force_n, dtype=float), light, support,
+        delta, radius, partner = law_overlap[light], contacts.radius_m[light], contacts.partner_radius_m[light]
+        step = 1e-4 * delta
+        slope = self.law.normal_stiffness(delta, radius, partner)
+        curvature = (self.law.normal_stiffness(delta + step, radius, partner)
+                     - self.law.normal_stiffness(delta - step, radius, partner)) / (2.0 * step)
+        friction = (math.tan(float(O.bodies[int(contacts.body1[0])].material.frictionAngle))
+                    if contacts.frictional_grains else None)
+        self.light_contacts = LightContacts([contacts.interactions[index] for index in light.tolist()], offset[light],
+                                            delta, force_n[light], slope, curvature, friction, contacts.coupling,
+                                            np.array(force_n, dtype=float), light, support,
                                             [contacts.interactions[index] for index in support.tolist()])
 
     def reimpose_light_contacts(self) -> None:
         """PyRunner hook, every step: the two constants of each remembered light contact refitted to the pair law
         f(u + L) and its slope at its current overlap u (as :meth:`update` does for every contact), L from the forces
-        YADE carries now at the contacts sharing a grain with a light one. One Python pass over those contacts, so
-        the cost grows with their number, not the packing's."""
+        YADE carries now at the contacts sharing a grain with a light one. f is the update's second-order expansion
+        about delta_0 = u_0 + L_0, so no root solve is needed a step (its error is a third-order term in
+        delta - delta_0). One Python pass over those contacts: the cost grows with their number, not the packing's."""
         light = self.light_contacts
         if light is None or not light.interactions:
             return
+        light.forces_n[light.support_index] = [float(interaction.phys.normalForce.norm()) if interaction.isReal
+                                               else 0.0 for interaction in light.support_interactions]
+        light.offsets_m = light.coupling.offsets(light.forces_n)[light.light_index]
         live = [index for index, interaction in enumerate(light.interactions) if interaction.isReal]
         if not live:
             return
         live_index = np.array(live)
-        if light.coupling is not None:  # the offsets follow the support's forces (their grains' other contacts)
-            light.forces_n[light.support_index] = [float(interaction.phys.normalForce.norm()) if interaction.isReal
-                                                   else 0.0 for interaction in light.support_interactions]
-            light.offsets_m = light.coupling.offsets(light.forces_n)[light.light_index]
         overlap = np.array([float(light.interactions[index].geom.penetrationDepth) for index in live])
         loaded = overlap > 0
-        if not np.any(loaded):
-            return
         chosen, overlap = live_index[loaded], overlap[loaded]
-        count = len(light.interactions)
-        constants = {name: value[chosen] if isinstance(value, np.ndarray) and value.shape[:1] == (count,) else value
-                     for name, value in light.law_constants.items()}
-        force, tangent = self.law.normal_force_and_stiffness(overlap + light.offsets_m[chosen], light.radius_m[chosen],
-                                                             light.partner_radius_m[chosen],
-                                                             light.force_guess_n[chosen], constants=constants)
+        change = overlap + light.offsets_m[chosen] - light.law_overlap_m[chosen]
+        slope, curvature = light.stiffness_n_per_m[chosen], light.curvature_n_per_m2[chosen]
+        tangent = np.maximum(slope + curvature * change, 0.0)
+        force = np.maximum(light.force_n[chosen] + change * (slope + 0.5 * curvature * change), 0.0)
         if self.proportional_loading_tangent:  # the tangent the update gives every contact of such a case
             tangent = proportional_loading_tangent(tangent, force, light.offsets_m[chosen])
         offset = np.minimum(ATTRACTIVE_OFFSET_RATIO * force, tangent * overlap / 1.5 - force)
         kno = (force + offset) / overlap ** 1.5
-        light.force_guess_n[chosen] = force
         for index, value, extra, total in zip(chosen.tolist(), kno.tolist(), offset.tolist(), (force + offset).tolist()):
             physics = light.interactions[index].phys
             physics.kno = value

@@ -53,9 +53,11 @@ def light_contact_check(adapter) -> dict:
                                                 adapter.law.young_pa, adapter.law.poisson)
     position = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(body1, body2))}
     carried, expected = [], []
-    for interaction, radius, partner in zip(remembered.interactions, remembered.radius_m, remembered.partner_radius_m):
+    for interaction in remembered.interactions:
         first, second = (interaction.id2, interaction.id1) if adapter.is_wall[interaction.id1] else \
             (interaction.id1, interaction.id2)
+        radius = adapter.radius_by_body[first]
+        partner = np.inf if adapter.is_wall[second] else adapter.radius_by_body[second]
         overlap = float(interaction.geom.penetrationDepth)
         if not interaction.isReal or overlap <= 0:
             continue
