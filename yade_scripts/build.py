@@ -43,8 +43,8 @@ from yade_scripts.progress import Progress
 from yade_scripts.scene import (COMPACTION_WALL_STEP, LOADING_WALL_STEP, RANDOM_SELF_CONSISTENT_CHANGE,
                                 WALL_STIFFNESS_RATIO, EquilibriumTest, Scene, collider, interaction_loop,
                                 largest_force_exponent, law_hooks, light_contact_hooks, make_law_adapter,
-                                newton_integrator, pair_contact_timestep, servo_stress_damping, servo_update_interval, set_friction,
-                                stiffness_timestepper, stress_servo, wall_boxes, wall_contact_timestep)
+                                newton_integrator, pair_contact_timestep, servo_stress_damping, servo_update_interval,
+                                set_friction, stiffness_timestepper, stress_servo, wall_boxes, wall_contact_timestep)
 
 
 
