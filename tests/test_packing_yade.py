@@ -420,9 +420,9 @@ def test_lateral_coupling_uses_the_contact_geometry_and_reaches_its_fixed_point(
 def test_poisson_corrected_random_packing_settles_at_the_hertz_damping(run_case):
     """Tatara + lateral extension at nu = 0.49 in a random packing at damping 0.2, 0.1-100 MPa: with the light
     contacts re-imposed every step (light_contact_ratio = 0.05) every level settles within the case's 40 000 steps;
-    without (0, the default) the 31.6 MPa level stalls at a stress residual of ~4e-4 and the run fails (benchmarks/results/
-    packing_performance_notes.md). The hook runs right after the InteractionLoop; K0 rises with sigma' faster than
-    Hertz's 1/3."""
+    without (0, the default) the 31.6 MPa level stalls at a stress residual of ~4e-4 and the run fails
+    (benchmarks/results/packing_performance_notes.md). The hook runs right after the InteractionLoop; K0 rises with
+    sigma' faster than Hertz's 1/3."""
     table, sidecar = only(run_case(SMOKE / "packing_random_poisson_smoke.toml"))
     assert sidecar["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop", "PyRunner",
                                   "GlobalStiffnessTimeStepper", "TriaxialStressController", "NewtonIntegrator"]

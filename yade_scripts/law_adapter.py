@@ -436,7 +436,8 @@ class LawAdapter:
             tangent = proportional_loading_tangent(tangent, force, light.offsets_m[chosen])
         offset = np.minimum(ATTRACTIVE_OFFSET_RATIO * force, tangent * overlap / 1.5 - force)
         kno = (force + offset) / overlap ** 1.5
-        for index, value, extra, total in zip(chosen.tolist(), kno.tolist(), offset.tolist(), (force + offset).tolist()):
+        totals = (force + offset).tolist()
+        for index, value, extra, total in zip(chosen.tolist(), kno.tolist(), offset.tolist(), totals):
             physics = light.interactions[index].phys
             physics.kno = value
             physics.adhesionForce = extra
