@@ -5,7 +5,8 @@ from numpy.testing import assert_allclose
 
 from analysis.contact import hertz, lateral_extension, linear, rough_gt, rough_power, tatara
 from analysis.contact.law import (BASE_LAWS, PARAMETER_FIELDS, ROUGHNESS_LAWS, ContactLaw, law_fields,
-                                  law_parameter_names, make_law, pair_overlap_at_stress, validate_law)
+                                  law_parameter_names, expanded_force_and_stiffness, make_law,
+                                  pair_overlap_at_stress, validate_law)
 from analysis.schema import CaseError, validate_section
 from analysis import single_grain
 
@@ -148,3 +149,28 @@ def test_pair_overlap_at_stress_is_the_pair_law_at_the_grain_cross_section_force
     effective_modulus = 69.6e9 / (2 * (1 - 0.2 ** 2))
     closed = (3 * force / (4 * effective_modulus * np.sqrt(radius / 2))) ** (2 / 3)
     assert pair_overlap_at_stress(law, stress, radius) == pytest.approx(closed, rel=1e-12)
+
+
+def test_normal_curvature_is_hertz_closed_form():
+    """Hertz F = K delta^1.5 between two grains: F'' = 0.75 K delta^-0.5 = k / (2 delta), to the central
+    difference's truncation (1e-4 relative step: ~1e-8)."""
+    law = make_law({"base": "hertz", "lateral_extension": False, "roughness": "none"}, E, NU)
+    overlap = np.array([1e-7, 1e-6, 1e-5])
+    slope = law.normal_stiffness(overlap, R, R)
+    assert_allclose(law.normal_curvature(overlap, R, R), slope / (2.0 * overlap), rtol=1e-7)
+
+
+def test_second_order_expansion_error_is_third_order():
+    """expanded_force_and_stiffness about delta_0 against Tatara's exact force: halving the step d cuts the force
+    error 8-fold (third order) and the slope error 4-fold; at d = 0 it is the law itself."""
+    law = make_law({"base": "tatara", "lateral_extension": False, "roughness": "none"}, E, NU)
+    start = np.array([2e-6])
+    force, slope, curvature = (law.normal_force(start, R, R), law.normal_stiffness(start, R, R),
+                               law.normal_curvature(start, R, R))
+    errors = []
+    for step in (2e-7, 1e-7):
+        expanded, tangent = expanded_force_and_stiffness(force, slope, curvature, step)
+        errors.append((abs(expanded - law.normal_force(start + step, R, R))[0],
+                       abs(tangent - law.normal_stiffness(start + step, R, R))[0]))
+    assert 7.0 < errors[0][0] / errors[1][0] < 9.0 and 3.5 < errors[0][1] / errors[1][1] < 4.5
+    assert_allclose(expanded_force_and_stiffness(force, slope, curvature, 0.0)[0], force, rtol=0)

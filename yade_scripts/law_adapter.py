@@ -54,7 +54,7 @@ from yade import O
 
 from analysis.contact.lateral_extension import (LateralCoupling, fixed_point_error_bound,
                                                 proportional_loading_tangent)
-from analysis.contact.law import ContactLaw
+from analysis.contact.law import ContactLaw, expanded_force_and_stiffness
 from analysis.contact.tangential import mindlin_shear_coefficient, tangential_stiffness
 
 
@@ -84,7 +84,8 @@ class ContactArrays:
 @dataclass
 class LightContacts:
     """The contacts the per-step hook re-imposes between updates (:meth:`LawAdapter.reimpose_light_contacts`), with
-    the pair law expanded to second order about each one's law overlap at the update."""
+    the pair law expanded to second order about each one's law overlap at the update
+    (:func:`analysis.contact.law.expanded_force_and_stiffness`)."""
 
     interactions: list  # their Interaction objects (one that YADE erased since is skipped: not isReal)
     offsets_m: np.ndarray  # lateral-extension offset L of each, refreshed every step
@@ -106,6 +107,23 @@ class LightContacts:
 ATTRACTIVE_OFFSET_RATIO = 1.0 / 3.0
 SELF_CONSISTENT_ITERATIONS = 8  # at most, per update, of the lateral-extension coupling
 SELF_CONSISTENT_CHANGE = 1e-12  # relative force change that ends them (LawAdapter.self_consistent_change)
+
+
+def mindlin_offset(force_n: np.ndarray, tangent_n_per_m: np.ndarray, overlap_m: np.ndarray) -> np.ndarray:
+    """Mindlin ``adhesionForce`` a [N] of the two-constant form kno u^1.5 - a with the law's force F and slope k at
+    the overlap u: a = min(ATTRACTIVE_OFFSET_RATIO F, k u / 1.5 - F) (why: :meth:`LawAdapter.force_offset`)."""
+    return np.minimum(ATTRACTIVE_OFFSET_RATIO * force_n, tangent_n_per_m * overlap_m / 1.5 - force_n)
+
+
+def mindlin_kno(force_n: np.ndarray, offset_n: np.ndarray, overlap_m: np.ndarray) -> np.ndarray:
+    """Mindlin ``kno`` [N/m^1.5] that carries the force F at the overlap u > 0 with the offset a: (F + a) / u^1.5."""
+    return (force_n + offset_n) / overlap_m ** 1.5
+
+
+def coulomb_limit_ratio(friction_coefficient: float, force_n: np.ndarray, offset_n: np.ndarray) -> np.ndarray:
+    """``tangensOfFrictionAngle`` tan(phi) F / (F + a), so that Mindlin's limit tan(phi_pair) (Fn + a) is the law's
+    tan(phi) F (why: :meth:`LawAdapter.impose_coulomb_limit`)."""
+    return friction_coefficient * force_n / (force_n + offset_n)
 
 
 class LawAdapter:
@@ -305,7 +323,7 @@ class LawAdapter:
             if contacts.coupling is not None and self.proportional_loading_tangent:  # the offsets follow the forces
                 tangent = proportional_loading_tangent(tangent, target, law_overlap - contacts.overlap_m)
             offset = self.force_offset(contacts, tangent, target, positive)
-            kno[positive] = (target[positive] + offset[positive]) / contacts.overlap_m[positive] ** 1.5
+            kno[positive] = mindlin_kno(target[positive], offset[positive], contacts.overlap_m[positive])
             for physics, value, extra, is_positive in zip(contacts.phys, kno.tolist(), offset.tolist(),
                                                           positive.tolist()):
                 if is_positive:
@@ -360,7 +378,7 @@ class LawAdapter:
         if not np.any(pairs):
             return
         friction = math.tan(float(O.bodies[int(contacts.body1[pairs][0])].material.frictionAngle))
-        ratio = friction * force_n[pairs] / (force_n[pairs] + offset_n[pairs])
+        ratio = coulomb_limit_ratio(friction, force_n[pairs], offset_n[pairs])
         for index, value in zip(np.flatnonzero(pairs).tolist(), ratio.tolist()):
             contacts.phys[index].tangensOfFrictionAngle = value
 
@@ -378,9 +396,7 @@ class LawAdapter:
         secant form: benchmarks/results/packing_performance_notes.md).
         """
         offset = np.zeros_like(target)
-        u = contacts.overlap_m[positive]
-        offset[positive] = np.minimum(ATTRACTIVE_OFFSET_RATIO * target[positive],
-                                      tangent[positive] * u / 1.5 - target[positive])
+        offset[positive] = mindlin_offset(target[positive], tangent[positive], contacts.overlap_m[positive])
         return offset
 
     def remember_light_contacts(self, contacts: ContactArrays, law_overlap: np.ndarray, force_n: np.ndarray,
@@ -398,10 +414,8 @@ class LawAdapter:
         bodies[contacts.body1[light]] = bodies[contacts.body2[light]] = True
         support = np.flatnonzero(bodies[contacts.body1] | (bodies[contacts.body2] & contacts.grain_pair))
         delta, radius, partner = law_overlap[light], contacts.radius_m[light], contacts.partner_radius_m[light]
-        step = 1e-4 * delta
         slope = self.law.normal_stiffness(delta, radius, partner)
-        curvature = (self.law.normal_stiffness(delta + step, radius, partner)
-                     - self.law.normal_stiffness(delta - step, radius, partner)) / (2.0 * step)
+        curvature = self.law.normal_curvature(delta, radius, partner)
         friction = (math.tan(float(O.bodies[int(contacts.body1[0])].material.frictionAngle))
                     if contacts.frictional_grains else None)
         self.light_contacts = LightContacts([contacts.interactions[index] for index in light.tolist()], offset[light],
@@ -428,21 +442,23 @@ class LawAdapter:
         overlap = np.array([float(light.interactions[index].geom.penetrationDepth) for index in live])
         loaded = overlap > 0
         chosen, overlap = live_index[loaded], overlap[loaded]
-        change = overlap + light.offsets_m[chosen] - light.law_overlap_m[chosen]
-        slope, curvature = light.stiffness_n_per_m[chosen], light.curvature_n_per_m2[chosen]
-        tangent = np.maximum(slope + curvature * change, 0.0)
-        force = np.maximum(light.force_n[chosen] + change * (slope + 0.5 * curvature * change), 0.0)
+        force, tangent = expanded_force_and_stiffness(
+            light.force_n[chosen], light.stiffness_n_per_m[chosen], light.curvature_n_per_m2[chosen],
+            overlap + light.offsets_m[chosen] - light.law_overlap_m[chosen])
         if self.proportional_loading_tangent:  # the tangent the update gives every contact of such a case
             tangent = proportional_loading_tangent(tangent, force, light.offsets_m[chosen])
-        offset = np.minimum(ATTRACTIVE_OFFSET_RATIO * force, tangent * overlap / 1.5 - force)
-        kno = (force + offset) / overlap ** 1.5
-        totals = (force + offset).tolist()
-        for index, value, extra, total in zip(chosen.tolist(), kno.tolist(), offset.tolist(), totals):
+        offset = mindlin_offset(force, tangent, overlap)
+        kno = mindlin_kno(force, offset, overlap)
+        limit = np.full(force.shape, np.nan)  # NaN: leave the contact's friction alone
+        carries = (force + offset) > 0  # as impose_coulomb_limit: only a form that carries a force has a limit
+        if light.friction_coefficient is not None:
+            limit[carries] = coulomb_limit_ratio(light.friction_coefficient, force[carries], offset[carries])
+        for index, value, extra, ratio in zip(chosen.tolist(), kno.tolist(), offset.tolist(), limit.tolist()):
             physics = light.interactions[index].phys
             physics.kno = value
             physics.adhesionForce = extra
-            if light.friction_coefficient is not None and total > 0:
-                physics.tangensOfFrictionAngle = light.friction_coefficient * (total - extra) / total
+            if ratio == ratio:  # not NaN
+                physics.tangensOfFrictionAngle = ratio
 
     def _remember_wall_tangents(self, contacts: ContactArrays, law_overlap: np.ndarray, kno: np.ndarray,
                                 positive: np.ndarray) -> None:

@@ -123,6 +123,15 @@ class ContactLaw:
         module, kwargs = self._kernel()
         return module.normal_stiffness(overlap_m, radius_m, self.young_pa, self.poisson, partner_radius_m, **kwargs)
 
+    def normal_curvature(self, overlap_m: ArrayLike, radius_m: ArrayLike, partner_radius_m: ArrayLike = RIGID_PLANE,
+                         relative_step: float = 1e-4) -> np.ndarray:
+        """d^2F/d(overlap)^2 [N/m^2]: the central difference of :meth:`normal_stiffness` over +-``relative_step``
+        of the overlap (truncation ~relative_step^2 of the curvature; every kernel gives its slope)."""
+        overlap = np.asarray(overlap_m, dtype=float)
+        step = relative_step * overlap
+        return (self.normal_stiffness(overlap + step, radius_m, partner_radius_m)
+                - self.normal_stiffness(overlap - step, radius_m, partner_radius_m)) / (2.0 * step)
+
     def pair_constants(self, radius_m: ArrayLike, partner_radius_m: ArrayLike = RIGID_PLANE) -> dict[str, Any]:
         """The law's constants for a set of contacts that depend on their radii only (rough_power's joint), for
         :meth:`normal_force_and_stiffness` to evaluate the same contacts many times; {} for laws without any."""
@@ -188,6 +197,22 @@ def pair_overlap_at_stress(law: ContactLaw, stress_pa: float, radius_m: float) -
     the force on one grain's cross-section (2R)^2 (one contact per face of its cube). The strain scale that the
     packings' servo gains, growth steps and replica displacements are written in (yade_scripts.cell, .preparation)."""
     return float(law.overlap_from_force(stress_pa * (2.0 * radius_m) ** 2, radius_m, radius_m))
+
+
+def expanded_force_and_stiffness(force_n: ArrayLike, stiffness_n_per_m: ArrayLike, curvature_n_per_m2: ArrayLike,
+                                 overlap_change_m: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """A pair law's force [N] and slope [N/m] at delta_0 + d from its second-order expansion about delta_0:
+
+        F = F_0 + d (k_0 + c_0 d / 2),    k = k_0 + c_0 d,    both clipped at 0,
+
+    F_0, k_0, c_0 the law's force, slope and curvature at delta_0; the error is the third-order term of the
+    Taylor series (d^3 / 6 times the third derivative). No root solve: what the law adapter's per-step hook
+    evaluates between law updates (yade_scripts.law_adapter.LawAdapter.reimpose_light_contacts)."""
+    change = np.asarray(overlap_change_m, dtype=float)
+    slope, curvature = np.asarray(stiffness_n_per_m, dtype=float), np.asarray(curvature_n_per_m2, dtype=float)
+    tangent = np.maximum(slope + curvature * change, 0.0)
+    force = np.maximum(np.asarray(force_n, dtype=float) + change * (slope + 0.5 * curvature * change), 0.0)
+    return force, tangent
 
 
 def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> ContactLaw:
