@@ -35,6 +35,7 @@ from analysis.contact import law as contact_law
 from analysis.packing_kinds import packing_family, packing_kind
 from analysis.schema import CaseError, Field, validate_section, validate_value
 
+LATERAL_EXTENSION_KEYS = ("lateral_extension_source", "lateral_extension_onset")  # only with lateral_extension
 CASE_SCHEMA_VERSION = 3  # 2: one home per knob (numerics.damping, numerics.servo_stress_damping for every kind);
 # 3: loading.modulus (assemblies default to the stiffness-matrix moduli; earlier runs measured probes)
 
@@ -151,8 +152,9 @@ def _check_law_keys(raw_law: Mapping[str, Any], law_table: Mapping[str, Any]) ->
         if key in contact_law.PARAMETER_FIELDS and key not in used:
             raise CaseError(f"law.{key}", f"is not a parameter of base {law_table['base']!r} with roughness "
                                           f"{law_table['roughness']!r} (its parameters: {', '.join(sorted(used)) or 'none'})")
-    if "lateral_extension_source" in raw_law and not law_table["lateral_extension"]:
-        raise CaseError("law.lateral_extension_source", "applies only with law.lateral_extension = true")
+    for key in LATERAL_EXTENSION_KEYS:
+        if key in raw_law and not law_table["lateral_extension"]:
+            raise CaseError(f"law.{key}", "applies only with law.lateral_extension = true")
 
 
 def _raw_table(raw: Mapping[str, Any], name: str) -> Any:
@@ -229,7 +231,7 @@ def applicable_part(case: Mapping[str, Any]) -> dict[str, Any]:
         if section == "law":
             kept[section] = {key: value for key, value in kept[section].items()
                              if not (key in contact_law.PARAMETER_FIELDS and key not in used)
-                             and not (key == "lateral_extension_source" and not law_table.get("lateral_extension"))}
+                             and not (key in LATERAL_EXTENSION_KEYS and not law_table.get("lateral_extension"))}
     return kept
 
 

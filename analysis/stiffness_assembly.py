@@ -233,10 +233,13 @@ def assemble(contacts: PackingContacts, geometric: bool = True, mechanical: np.n
     if not coupled:
         return GrainSystem(matrix, basis.T @ load, (basis.T @ load).T, response, **common)
     arms = blocks.contact_arms(radii[kept_pairs[:, 0]], radii[kept_pairs[:, 1]], lengths)
+    phased = contacts.lateral_extension.phased_contacts
+    if phased is not None:  # grain pairs then walls, as the kernel's contacts: the kept ones
+        phased = np.r_[np.asarray(phased[:len(pairs)])[keep], np.asarray(phased[len(pairs):])[wall_keep]]
     force_map, kinematics, compliance, reference, wall_of = lateral_terms.border_terms(
         contacts.lateral_extension, np.stack([first, second], axis=1), normals, lengths, forces[keep], stiffness,
         index[wall_grains], wall_index, n_w, wall_forces[wall_keep], k_w, radii[mechanical], per,
-        lateral_rotation, slip_directions, mu, arms)
+        lateral_rotation, slip_directions, mu, arms, phased)
     border = lateral_terms.LateralBorder((basis.T @ sp.diags(dof_scale) @ force_map).tocsr(),
                                          (kinematics @ basis).tocsr(), compliance, reference, wall_of)
     bordered = lateral_terms.bordered_matrix(matrix, border).tocsr()

@@ -34,14 +34,14 @@ offsets but neither their force nor their normal varies. Units: m, N, N/m, Pa.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from analysis.contact.lateral_extension import expansion_coefficient, expansion_function
+from analysis.contact.lateral_extension import expansion_coefficient, expansion_function, onset_offset, onset_phased
 from analysis.contact.lateral_extension_table import extension_ratio, load_table
 
 DENSE_EIGEN_LIMIT = 1500  # grain DOFs up to which the condensed matrix is formed densely for its eigenvalues
@@ -49,11 +49,28 @@ DENSE_EIGEN_LIMIT = 1500  # grain DOFs up to which the condensed matrix is forme
 
 @dataclass(frozen=True)
 class LateralExtension:
-    """The lateral-extension coupling of a packing's contacts: E [Pa], nu [-] and U's source (as
-    :func:`analysis.contact.lateral_extension.expansion_function`)."""
+    """The lateral-extension coupling of a packing's contacts: E [Pa], nu [-], U's source (as
+    :func:`analysis.contact.lateral_extension.expansion_function`) and the contacts that the phased onset holds at
+    F = f(2u) (:func:`analysis.contact.lateral_extension.onset_phased`; grain pairs then walls, in the order of the
+    kernel's contacts; None: none). A phased contact's row of the bordered system is dF_j / (2 k_j) = d delta_j: its
+    neighbours' forces and the turning normals do not reach it (no C or H row), while its own force still bulges
+    its grains for the others."""
     young_pa: float
     poisson: float
     source: str = "equation_6_1"
+    phased_contacts: np.ndarray | None = field(default=None, compare=False)
+
+
+def law_lateral_extension(young_pa: float, poisson: float, source: str, onset: str, overlap_m: np.ndarray,
+                          offsets_m: np.ndarray) -> tuple[LateralExtension, np.ndarray]:
+    """(the :class:`LateralExtension` of a state, its law overlaps u + L_seen [m], 0 where u <= 0) from the
+    geometric overlaps u and the offsets L of the same contacts (grain pairs then walls), ``onset`` as
+    :func:`analysis.contact.lateral_extension.onset_offset`: the one place the kernels' inputs apply the onset."""
+    overlap = np.asarray(overlap_m, dtype=float)
+    offsets = np.asarray(offsets_m, dtype=float)
+    law_overlap = np.where(overlap > 0, overlap + onset_offset(offsets, overlap, onset), 0.0)
+    phased = onset_phased(offsets, overlap, onset)
+    return LateralExtension(young_pa, poisson, source, phased if phased.any() else None), law_overlap
 
 
 @dataclass(frozen=True)
@@ -104,15 +121,17 @@ def border_terms(lateral: LateralExtension, grain_pairs: np.ndarray, normals: np
                  wall_stiffness_n_per_m: np.ndarray, radii_m: np.ndarray, dofs_per_grain: int,
                  rotation: bool = True, slip_directions: np.ndarray | None = None,
                  friction_coefficients: np.ndarray | None = None,
-                 arms_m: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[sp.csr_matrix, sp.csr_matrix,
-                                                                                sp.csc_matrix, float, np.ndarray]:
+                 arms_m: tuple[np.ndarray, np.ndarray] | None = None,
+                 phased: np.ndarray | None = None) -> tuple[sp.csr_matrix, sp.csr_matrix, sp.csc_matrix, float,
+                                                            np.ndarray]:
     """(G, D - H, diag(1/k) - C, k_ref, wall of each contact) over the full (raw) DOFs of the mechanical grains.
 
     ``grain_pairs`` (mc, 2) and ``wall_grains`` (mw,) index the mechanical grains (0..n_mech-1), ``radii_m``
     theirs; all contacts given are kept ones (f > 0). ``rotation`` False drops H (for comparison only).
     ``slip_directions`` (mc, 3) unit t of the sliding contacts (zero rows stick), ``friction_coefficients``
     (mc,) their mu, ``arms_m`` their (a1, a2): with 6 DOFs a grain the sliding columns of G get mu t and the
-    torques -a_i n x (mu t)."""
+    torques -a_i n x (mu t). ``phased`` (m_all,) bool: the kept contacts the phased onset holds at f(2u)
+    (:class:`LateralExtension`): compliance 1 / (2 k) and no C or H row."""
     per = dofs_per_grain
     pairs = np.asarray(grain_pairs, dtype=np.intp).reshape(-1, 2)
     n = np.asarray(normals, dtype=float).reshape(-1, 3)
@@ -150,6 +169,11 @@ def border_terms(lateral: LateralExtension, grain_pairs: np.ndarray, normals: np
     side_contact = np.concatenate([np.arange(mc), np.arange(mc), mc + np.arange(mw)])
     side_normal = np.concatenate([n, n, n_w])
     first, second = _same_grain_side_pairs(side_grain, n_mech)
+    gain = np.ones(m_all)
+    if phased is not None:  # rows j of phased contacts carry neither C nor H (class LateralExtension)
+        gain = np.where(np.asarray(phased, dtype=bool), 2.0, 1.0)
+        reached = gain[side_contact[first]] == 1.0
+        first, second = first[reached], second[reached]
     j, k = side_contact[first], side_contact[second]
     grain = side_grain[first]
     cosine = np.sum(side_normal[first] * side_normal[second], axis=1)
@@ -157,7 +181,7 @@ def border_terms(lateral: LateralExtension, grain_pairs: np.ndarray, normals: np
     expansion, slope = expansion_and_slope(force[k], np.asarray(radii_m, dtype=float)[grain], lateral.young_pa,
                                            lateral.poisson, lateral.source)
     coupling = sp.coo_matrix((0.5 * slope * sin2, (j, k)), shape=(m_all, m_all))
-    compliance = (sp.diags(1.0 / stiffness) - coupling).tocsc()
+    compliance = (sp.diags(1.0 / (gain * stiffness)) - coupling).tocsc()
     kinematics = direction.T.tocsr()
     if rotation:
         h_rows, h_cols, h_vals = [], [], []

@@ -27,9 +27,9 @@ from scipy.spatial import cKDTree
 from analysis import fabric, single_grain
 from analysis import stiffness_matrix as kernel
 from analysis.contact import hertz
-from analysis.contact.lateral_extension import LateralCoupling
+from analysis.contact.lateral_extension import LateralCoupling, onset_offset
 from analysis.contact.law import ContactLaw
-from analysis.stiffness_lateral import LateralExtension
+from analysis.stiffness_lateral import law_lateral_extension
 
 SELF_CONSISTENT_CHANGE = 1e-15  # relative force change that ends the lateral-extension fixed point
 ROUNDING_FLOOR = 1e-13  # below it a change that stops decreasing is rounding: the fixed point is reached
@@ -78,8 +78,9 @@ def contacts_from_law(law: ContactLaw, packing: Packing, tangential_ratio: float
     partner = np.r_[r2, np.full(len(grains), np.inf)]
     lateral = None
     if law.lateral_extension:
-        lateral = LateralExtension(law.young_pa, law.poisson, law.lateral_extension_source)
-        force, stiffness = _self_consistent(law, packing, normals, overlaps, radius, partner)
+        force, stiffness, offsets = _self_consistent(law, packing, normals, overlaps, radius, partner)
+        lateral, _ = law_lateral_extension(law.young_pa, law.poisson, law.lateral_extension_source,
+                                           law.lateral_extension_onset, overlaps, offsets)
     else:
         force, stiffness = law_forces_and_stiffnesses(law, overlaps, radius, partner)
     m = len(pairs)
@@ -91,9 +92,9 @@ def contacts_from_law(law: ContactLaw, packing: Packing, tangential_ratio: float
 
 
 def _self_consistent(law, packing, normals, overlaps, radius, partner, guess=None):
-    """Forces F = F_law(delta + L(F)) (0 where delta <= 0) and the law tangent at delta + L, by fixed-point
-    iteration from the pair-law forces (the law adapter's iteration, to SELF_CONSISTENT_CHANGE or the rounding
-    floor)."""
+    """Forces F = F_law(delta + L(F)) (0 where delta <= 0), the law tangent at delta + L and the offsets L (before the
+    law's onset, lateral_extension.onset_offset), by fixed-point iteration from the pair-law forces (the law adapter's
+    iteration, to SELF_CONSISTENT_CHANGE or the rounding floor)."""
     n = len(packing.radii_m)
     pairs = np.asarray(packing.pairs, dtype=np.intp).reshape(-1, 2)
     walls = np.asarray(packing.wall_contacts, dtype=np.intp).reshape(-1, 2)
@@ -107,12 +108,13 @@ def _self_consistent(law, packing, normals, overlaps, radius, partner, guess=Non
     force, stiffness = law_forces_and_stiffnesses(law, overlaps, radius, partner) if guess is None else (guess, None)
     previous = np.inf
     for _ in range(SELF_CONSISTENT_ITERATIONS):
-        law_overlap = overlaps + coupling.offsets(force)
+        offsets = coupling.offsets(force)
+        law_overlap = overlaps + onset_offset(offsets, overlaps, law.lateral_extension_onset)
         updated, stiffness = law_forces_and_stiffnesses(law, np.where(closed, law_overlap, 0.0), radius, partner, force)
         change = np.max(np.abs(updated - force), initial=0.0) / max(float(np.mean(np.abs(updated))), 1e-300)
         force = updated
         if change <= SELF_CONSISTENT_CHANGE or (change < ROUNDING_FLOOR and change >= previous):
-            return force, stiffness
+            return force, stiffness, offsets
         previous = change
     raise RuntimeError(f"lateral-extension fixed point not reached (last relative change {change:.2g})")
 

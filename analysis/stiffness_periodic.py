@@ -292,6 +292,9 @@ def _lateral_affine_rows(contacts: PeriodicContacts, system: GrainSystem, strain
             * n[moving][:, None, :]
         return np.einsum("ci,cvi->cv", n[other], projected)
 
+    if lateral.phased_contacts is not None:  # a phased contact's row has no H (stiffness_lateral.LateralExtension)
+        reached = ~np.asarray(lateral.phased_contacts, dtype=bool)[keep][j]
+        j, k, expansion, cosine = j[reached], k[reached], expansion[reached], cosine[reached]
     h_affine = np.zeros((mc, 6))
     np.add.at(h_affine, j, (expansion * cosine)[:, None] * (turned(j, k) + turned(k, j)))
     return rows + h_affine

@@ -28,10 +28,10 @@ from scipy.spatial import cKDTree
 
 from analysis import fabric
 from analysis.contact import hertz
-from analysis.contact.lateral_extension import LateralCoupling
+from analysis.contact.lateral_extension import LateralCoupling, onset_offset
 from analysis.contact.law import ContactLaw
 from analysis.stiffness_assembly import assemble
-from analysis.stiffness_lateral import LateralExtension
+from analysis.stiffness_lateral import law_lateral_extension
 from analysis.stiffness_packings import SELF_CONSISTENT_CHANGE, SELF_CONSISTENT_ITERATIONS, SQRT2, law_forces_and_stiffnesses
 from analysis.stiffness_periodic import PeriodicContacts, love_weber_stress_pa, voigt_stress, voigt_strain_tensor
 
@@ -96,11 +96,11 @@ def periodic_contacts_from_law(law: ContactLaw, packing: PeriodicPacking, tangen
     lateral = None
     force, stiffness = law_forces_and_stiffnesses(law, np.where(closed, overlap, 0.0), r1, r2)
     if law.lateral_extension:
-        lateral = LateralExtension(law.young_pa, law.poisson, law.lateral_extension_source)
         coupling = LateralCoupling(pairs[:, 0], pairs[:, 1], branch, radii, np.ones(len(radii), dtype=bool),
                                    law.young_pa, law.poisson, law.lateral_extension_source)
         for _ in range(SELF_CONSISTENT_ITERATIONS):
-            law_overlap = np.where(closed, overlap + coupling.offsets(force), 0.0)
+            offsets = coupling.offsets(force)
+            law_overlap = np.where(closed, overlap + onset_offset(offsets, overlap, law.lateral_extension_onset), 0.0)
             updated, stiffness = law_forces_and_stiffnesses(law, law_overlap, r1, r2, force)
             change = np.max(np.abs(updated - force), initial=0.0) / max(float(np.mean(np.abs(updated))), 1e-300)
             force = updated
@@ -109,6 +109,8 @@ def periodic_contacts_from_law(law: ContactLaw, packing: PeriodicPacking, tangen
         else:
             if change > 1e-13:
                 raise RuntimeError(f"lateral-extension fixed point not reached (last change {change:.2g})")
+        lateral, _ = law_lateral_extension(law.young_pa, law.poisson, law.lateral_extension_source,
+                                           law.lateral_extension_onset, overlap, offsets)
     m = len(pairs)
     tangential = None if tangential_ratio is None else tangential_ratio * stiffness
     friction = None if friction_coefficient is None else np.full(m, float(friction_coefficient))

@@ -24,7 +24,7 @@ import numpy as np
 
 from analysis.contact.lateral_extension import LateralCoupling
 from analysis.contact.law import ContactLaw
-from analysis.stiffness_lateral import LateralExtension
+from analysis.stiffness_lateral import law_lateral_extension
 from analysis.stiffness_periodic import PeriodicContacts
 from analysis.stiffness_snapshot import coulomb_limits, law_forces_for_tensile, pair_geometry
 
@@ -54,10 +54,10 @@ def periodic_contacts_from_snapshot(snapshot: Any, centres_m: np.ndarray, radii_
     pairs, branch, length, normals, forces, r1, r2, overlap, tensile = pair_geometry(snapshot, radii)
     law_overlap, lateral = overlap, None
     if law.lateral_extension:
-        lateral = LateralExtension(law.young_pa, law.poisson, law.lateral_extension_source)
         coupling = LateralCoupling(pairs[:, 0], pairs[:, 1], normals, radii, np.ones(len(radii), dtype=bool),
                                    law.young_pa, law.poisson, source=law.lateral_extension_source)
-        law_overlap = np.where(overlap > 0, overlap + coupling.offsets(forces), 0.0)
+        lateral, law_overlap = law_lateral_extension(law.young_pa, law.poisson, law.lateral_extension_source,
+                                                     law.lateral_extension_onset, overlap, coupling.offsets(forces))
     forces = law_forces_for_tensile(law, forces, tensile, law_overlap, r1, r2)
     stiffness = np.zeros(len(pairs))
     closed = law_overlap > 0

@@ -28,7 +28,8 @@ import numpy as np
 
 from analysis.contact.lateral_extension import LateralCoupling
 from analysis.contact.law import ContactLaw
-from analysis.stiffness_matrix import WALL_NORMALS, LateralExtension, PackingContacts
+from analysis.stiffness_lateral import law_lateral_extension
+from analysis.stiffness_matrix import WALL_NORMALS, PackingContacts
 
 
 def wall_index_from_arms(arms_m: np.ndarray) -> np.ndarray:
@@ -99,15 +100,15 @@ def contacts_from_snapshot(snapshot: Any, centres_m: np.ndarray, radii_m: np.nda
     lateral = None
     law_overlap, wall_law_overlap = overlap, wall_overlap
     if law.lateral_extension:
-        lateral = LateralExtension(law.young_pa, law.poisson, law.lateral_extension_source)
         n = len(radii)
         coupling = LateralCoupling(np.r_[pairs[:, 0], wall_grains], np.r_[pairs[:, 1], n + wall_index],
                                    np.vstack([normals, WALL_NORMALS[wall_index]]), np.r_[radii, np.ones(6)],
                                    np.r_[np.ones(n, dtype=bool), np.zeros(6, dtype=bool)], law.young_pa, law.poisson,
                                    law.lateral_extension_source)
-        offsets = coupling.offsets(np.r_[forces, wall_forces])
-        law_overlap = np.where(overlap > 0, overlap + offsets[:len(pairs)], 0.0)
-        wall_law_overlap = np.where(wall_overlap > 0, wall_overlap + offsets[len(pairs):], 0.0)
+        lateral, overlaps = law_lateral_extension(law.young_pa, law.poisson, law.lateral_extension_source,
+                                                  law.lateral_extension_onset, np.r_[overlap, wall_overlap],
+                                                  coupling.offsets(np.r_[forces, wall_forces]))
+        law_overlap, wall_law_overlap = overlaps[:len(pairs)], overlaps[len(pairs):]
     forces = law_forces_for_tensile(law, forces, tensile, law_overlap, r1, r2)
     stiffness = np.zeros(len(pairs))
     closed = law_overlap > 0

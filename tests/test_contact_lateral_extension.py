@@ -1,6 +1,7 @@
 """Tatara's lateral extension U(R) (Eq. 6.1) and the per-contact offsets built from it."""
 
 import numpy as np
+import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
@@ -147,3 +148,40 @@ def test_proportional_loading_tangent_is_the_single_grain_coupled_stiffness():
     # no force or no offset: the pair tangent; a huge gain is capped at 2 k
     assert_allclose(lat.proportional_loading_tangent([5.0, 5.0, 5.0], [0.0, 1.0, 1.0], [1.0, 0.0, 10.0]),
                     [5.0, 5.0, 10.0])
+
+
+def test_restricted_coupling_is_exact_where_it_holds_every_contact_of_both_grains():
+    # the light-contact hook evaluates the offsets over a subset: the light contacts and every contact sharing a
+    # grain with one. Those light contacts' offsets must equal the whole scene's; a contact whose grain lost a
+    # neighbour to the subset must not (the test would pass with a coupling that ignores the subset otherwise)
+    rng = np.random.default_rng(7)
+    body1, body2, normals, forces, radius, deformable = _random_scene(rng, 40, 200)
+    coupling = lat.LateralCoupling(body1, body2, normals, radius, deformable, E, NU)
+    light = np.array([3, 17, 58, 120])
+    bodies = np.zeros(len(radius), dtype=bool)
+    bodies[body1[light]] = bodies[body2[light]] = True
+    support = np.flatnonzero(bodies[body1] | bodies[body2])
+    subset = coupling.restricted(support)
+    position = np.searchsorted(support, light)
+    assert_allclose(subset.offsets(forces[support])[position], coupling.offsets(forces)[light], rtol=1e-12, atol=1e-25)
+    partial = np.setdiff1d(support, np.setdiff1d(support, light)[:1])  # a neighbour of a light one left out
+    assert not np.allclose(coupling.restricted(partial).offsets(forces[partial])[np.searchsorted(partial, light)],
+                           coupling.offsets(forces)[light], rtol=1e-6, atol=0)
+
+
+def test_phased_onset_is_continuous_at_first_touch_and_exact_once_the_overlap_passes_the_offset():
+    # contact: a contact closing inside a neighbour's bulge jumps from f(0) to f(L); phased: the law overlap
+    # u + min(L, u) -> 0 as u -> 0, is 2u (gain 2, the neighbours' forces do not move it) while L > u, and is the
+    # contact form's u + L from u = L on
+    offset = np.full(5, 2e-7)
+    overlap = np.array([1e-12, 1e-7, 2e-7, 3e-7, -1e-7])
+    contact = overlap + lat.onset_offset(offset, overlap, "contact")
+    phased = overlap + lat.onset_offset(offset, overlap, "phased")
+    assert contact[0] > 0.99 * offset[0] and phased[0] < 1e-11
+    assert_allclose(phased[:3], 2 * overlap[:3], rtol=1e-15)
+    assert phased[3] == contact[3]
+    assert phased[4] == overlap[4]  # an open pair gets no offset (the law adapter loads no such contact)
+    assert lat.onset_phased(offset, overlap, "phased").tolist() == [True, True, True, False, False]
+    assert not lat.onset_phased(offset, overlap, "contact").any()
+    with pytest.raises(ValueError, match="onset"):
+        lat.onset_offset(offset, overlap, "gap")

@@ -244,3 +244,23 @@ def test_coulomb_limit_with_adhesion_offsets():
     at_cone = replace(contacts, shear_forces_n=0.5 * contacts.forces_n[:, None] * tangent)
     assert at_cone.at_coulomb_limit().all()
     assert not replace(at_cone, coulomb_limits_n=0.5 * (at_cone.forces_n + 0.1)).at_coulomb_limit().any()
+
+
+def test_phased_onset_rows_match_finite_differences_of_a_random_packing():
+    """The phased onset (law.lateral_extension_onset = "phased") holds contacts with L > u at F = f(2u): their rows of
+    the bordered system are dF/(2k) = d delta with no C or H term. A 40-grain random packing at nu = 0.49 and ~1 GPa
+    has 17 of its 166 contacts phased; central differences (eps = 1e-6) of Newton-equilibrated states: measured
+    4.0e-10 of max M, against 5.8e-2 with the phased rows treated as the contact form's."""
+    nu = 0.49
+    law = make_law({"base": "hertz", "lateral_extension": True, "lateral_extension_onset": "phased"},
+                   2 * 29.0e9 * (1 + nu), nu)
+    packing = packings.random_packing(law, 40, R, 0.66, seed=1)
+    contacts = packings.contacts_from_law(law, packing)
+    assert int(np.sum(contacts.lateral_extension.phased_contacts)) >= 10
+    reference = packings.finite_difference_moduli(law, packing, 1e-6)
+    scale = np.abs(reference).max()
+    error = np.abs(sm.tangent_moduli(contacts).stiffness_pa - reference).max() / scale
+    unphased = replace(contacts, lateral_extension=replace(contacts.lateral_extension, phased_contacts=None))
+    ignored = np.abs(sm.tangent_moduli(unphased).stiffness_pa - reference).max() / scale
+    assert error < 1e-8
+    assert ignored > 1e-2

@@ -1,6 +1,8 @@
 """Tangent stiffness of a periodic cell (analysis.stiffness_periodic) against the bulk FCC and SC closed forms,
 finite differences of Newton-equilibrated periodic states, the Lagrangian symmetry of conservative packings and
 isotropy (pure Python, no YADE)."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -295,3 +297,21 @@ def test_sparse_eigen_path_matches_dense(random_cell, monkeypatch):
     assert_allclose(sparse.smallest_eigenvalues_n_per_m, dense.smallest_eigenvalues_n_per_m, rtol=0,
                     atol=1e-8 * dense.stiffness_scale_n_per_m)
     assert_allclose(sparse.stiffness_pa, dense.stiffness_pa, rtol=1e-12, atol=1e-12 * np.max(dense.stiffness_pa))
+
+
+def test_phased_onset_in_the_cell_by_newton_finite_differences():
+    """The phased onset's rows (no C, no H, the affine H of the cell strain included) in a 40-grain random cell at
+    nu = 0.49: 5 of 152 contacts phased; strain 1e-7, measured 5.6e-10 of max |C|, against 1.6e-2 with the phased
+    rows treated as the contact form's."""
+    nu = 0.49
+    law = make_law({"base": "hertz", "lateral_extension": True, "lateral_extension_onset": "phased"},
+                   2 * 29.0e9 * (1 + nu), nu)
+    packing = packings.random_periodic_packing(law, 40, R, 0.68, seed=1)
+    contacts = packings.periodic_contacts_from_law(law, packing)
+    assert int(np.sum(contacts.lateral_extension.phased_contacts)) >= 3
+    differences = packings.finite_difference_stiffness(law, packing, 1e-7)
+    scale = np.max(np.abs(differences))
+    result = periodic.periodic_tangent_moduli(contacts)
+    unphased = replace(contacts, lateral_extension=replace(contacts.lateral_extension, phased_contacts=None))
+    assert np.max(np.abs(result.stiffness_pa - differences)) < 1e-8 * scale
+    assert np.max(np.abs(periodic.periodic_tangent_moduli(unphased).stiffness_pa - differences)) > 5e-3 * scale

@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from yade import O
 
-from analysis.contact.lateral_extension import (LateralCoupling, fixed_point_error_bound,
+from analysis.contact.lateral_extension import (LateralCoupling, fixed_point_error_bound, onset_offset, onset_phased,
                                                 proportional_loading_tangent)
 from analysis.contact.law import ContactLaw, expanded_force_and_stiffness
 from analysis.contact.tangential import mindlin_shear_coefficient, tangential_stiffness
@@ -88,17 +88,15 @@ class LightContacts:
     (:func:`analysis.contact.law.expanded_force_and_stiffness`)."""
 
     interactions: list  # their Interaction objects (one that YADE erased since is skipped: not isReal)
-    offsets_m: np.ndarray  # lateral-extension offset L of each, refreshed every step
+    offsets_m: np.ndarray  # lateral-extension offset L of each (before the onset), refreshed every step
     law_overlap_m: np.ndarray  # delta_0 = u + L at the update
     force_n: np.ndarray  # f(delta_0)
     stiffness_n_per_m: np.ndarray  # f'(delta_0)
     curvature_n_per_m2: np.ndarray  # f''(delta_0)
     friction_coefficient: float | None  # tan(phi) of frictional grains (the Coulomb limit follows the offset)
-    coupling: LateralCoupling  # the update's: the offsets from the forces of every contact
-    forces_n: np.ndarray  # every contact's force, the support's refreshed each step
-    light_index: np.ndarray  # the light contacts among all the update's contacts
-    support_index: np.ndarray  # the contacts sharing a grain with a light one (their L's inputs)
-    support_interactions: list
+    coupling: LateralCoupling  # the update's, restricted to the support: the light offsets from its forces
+    light_index: np.ndarray  # the light contacts' places in the support
+    support_interactions: list  # the contacts sharing a grain with a light one (their L's inputs), light ones too
 
 
 # Largest attractive offset a / F (see force_offset): 1/3 matches the tangent of laws up to force exponent 2
@@ -245,7 +243,15 @@ class LawAdapter:
         the contact forces ``forces_n`` (default: YADE's current ones) give."""
         if contacts.coupling is None:
             return contacts.overlap_m
-        return contacts.overlap_m + contacts.coupling.offsets(contacts.yade_force_n if forces_n is None else forces_n)
+        offsets = contacts.coupling.offsets(contacts.yade_force_n if forces_n is None else forces_n)
+        return contacts.overlap_m + onset_offset(offsets, contacts.overlap_m, self.law.lateral_extension_onset)
+
+    def overlap_gain(self, overlap_m: np.ndarray, law_overlap_m: np.ndarray) -> np.ndarray:
+        """d(law overlap)/d(geometric overlap) at fixed offsets: 2 where the phased onset holds the law overlap at 2u
+        (:func:`analysis.contact.lateral_extension.onset_offset`), else 1; the contact's tangent dF/du is this times
+        the pair law's."""
+        phased = onset_phased(law_overlap_m - overlap_m, overlap_m, self.law.lateral_extension_onset)
+        return np.where(phased, 2.0, 1.0)
 
     def self_consistent_forces(self, contacts: ContactArrays, law_overlap: np.ndarray, target: np.ndarray,
                                tangent: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
@@ -320,8 +326,12 @@ class LawAdapter:
         # kno only scales un^(3/2); at un <= 0 any finite value is harmless, keep the old one.
         kno = np.zeros_like(target)
         if self.force_offsets:
+            gain = self.overlap_gain(contacts.overlap_m, law_overlap)
             if contacts.coupling is not None and self.proportional_loading_tangent:  # the offsets follow the forces
-                tangent = proportional_loading_tangent(tangent, target, law_overlap - contacts.overlap_m)
+                # a phased contact's law overlap (2u) does not follow its neighbours' forces: no gain from them
+                tangent = proportional_loading_tangent(tangent, target,
+                                                       np.where(gain > 1.0, 0.0, law_overlap - contacts.overlap_m))
+            tangent = gain * tangent
             offset = self.force_offset(contacts, tangent, target, positive)
             kno[positive] = mindlin_kno(target[positive], offset[positive], contacts.overlap_m[positive])
             for physics, value, extra, is_positive in zip(contacts.phys, kno.tolist(), offset.tolist(),
@@ -419,8 +429,8 @@ class LawAdapter:
         friction = (math.tan(float(O.bodies[int(contacts.body1[0])].material.frictionAngle))
                     if contacts.frictional_grains else None)
         self.light_contacts = LightContacts([contacts.interactions[index] for index in light.tolist()], offset[light],
-                                            delta, force_n[light], slope, curvature, friction, contacts.coupling,
-                                            np.array(force_n, dtype=float), light, support,
+                                            delta, force_n[light], slope, curvature, friction,
+                                            contacts.coupling.restricted(support), np.searchsorted(support, light),
                                             [contacts.interactions[index] for index in support.tolist()])
 
     def reimpose_light_contacts(self) -> None:
@@ -432,9 +442,9 @@ class LawAdapter:
         light = self.light_contacts
         if light is None or not light.interactions:
             return
-        light.forces_n[light.support_index] = [float(interaction.phys.normalForce.norm()) if interaction.isReal
-                                               else 0.0 for interaction in light.support_interactions]
-        light.offsets_m = light.coupling.offsets(light.forces_n)[light.light_index]
+        support_force = [float(interaction.phys.normalForce.norm()) if interaction.isReal else 0.0
+                         for interaction in light.support_interactions]
+        light.offsets_m = light.coupling.offsets(support_force)[light.light_index]
         live = [index for index, interaction in enumerate(light.interactions) if interaction.isReal]
         if not live:
             return
@@ -442,11 +452,14 @@ class LawAdapter:
         overlap = np.array([float(light.interactions[index].geom.penetrationDepth) for index in live])
         loaded = overlap > 0
         chosen, overlap = live_index[loaded], overlap[loaded]
+        law_overlap = overlap + onset_offset(light.offsets_m[chosen], overlap, self.law.lateral_extension_onset)
         force, tangent = expanded_force_and_stiffness(
             light.force_n[chosen], light.stiffness_n_per_m[chosen], light.curvature_n_per_m2[chosen],
-            overlap + light.offsets_m[chosen] - light.law_overlap_m[chosen])
+            law_overlap - light.law_overlap_m[chosen])
+        gain = self.overlap_gain(overlap, law_overlap)
         if self.proportional_loading_tangent:  # the tangent the update gives every contact of such a case
-            tangent = proportional_loading_tangent(tangent, force, light.offsets_m[chosen])
+            tangent = proportional_loading_tangent(tangent, force, np.where(gain > 1.0, 0.0, law_overlap - overlap))
+        tangent = gain * tangent
         offset = mindlin_offset(force, tangent, overlap)
         kno = mindlin_kno(force, offset, overlap)
         limit = np.full(force.shape, np.nan)  # NaN: leave the contact's friction alone
@@ -464,7 +477,8 @@ class LawAdapter:
                                 positive: np.ndarray) -> None:
         """Ratio of the law's tangent to Mindlin's kn = 1.5 kno sqrt(un) for each loaded wall contact."""
         wall = np.isinf(contacts.partner_radius_m) & positive
-        tangent = self.law.normal_stiffness(law_overlap[wall], contacts.radius_m[wall], contacts.partner_radius_m[wall])
+        tangent = self.overlap_gain(contacts.overlap_m[wall], law_overlap[wall]) * self.law.normal_stiffness(
+            law_overlap[wall], contacts.radius_m[wall], contacts.partner_radius_m[wall])
         mindlin = 1.5 * kno[wall] * np.sqrt(contacts.overlap_m[wall])
         ratios = tangent / mindlin
         self._wall_tangent_ratios = [(physics, ratio) for physics, ratio

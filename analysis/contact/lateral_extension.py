@@ -77,6 +77,35 @@ def expansion_function(source: str = "equation_6_1"):
     raise ValueError(f"unknown lateral-extension source {source!r}; allowed: {', '.join(LATERAL_EXTENSION_SOURCES)}")
 
 
+LATERAL_EXTENSION_ONSETS = ("contact", "phased")
+
+
+def onset_offset(offset_m: ArrayLike, overlap_m: ArrayLike, onset: str = "contact") -> np.ndarray:
+    """The share of the lateral-extension offset L [m] that the pair law sees at the geometric overlap u [m].
+
+    ``contact``: all of it, F = f(u + L) from the first touch; a contact that closes inside a neighbour's bulge
+    (L > u) then jumps from 0 to f(L) at u = 0. ``phased``: min(L, u) for u > 0, so F = f(2u) while L > u and f(u + L)
+    beyond: the force is continuous at u = 0 and the same as ``contact`` once u >= L. The true bulge would touch at
+    u = -L (a gap), which a contact detected at u > 0 cannot see; both forms approximate that for u < L only. Why
+    the phased form: in random packings at nu = 0.49 and damping 0.2 the jump kept light grains chattering and
+    stalled levels at 100-200 MPa (benchmarks/results/packing_performance_notes.md)."""
+    offset = np.asarray(offset_m, dtype=float)
+    if onset == "contact":
+        return offset
+    if onset != "phased":
+        raise ValueError(f"unknown lateral-extension onset {onset!r}; allowed: {', '.join(LATERAL_EXTENSION_ONSETS)}")
+    return np.minimum(offset, np.maximum(np.asarray(overlap_m, dtype=float), 0.0))
+
+
+def onset_phased(offset_m: ArrayLike, overlap_m: ArrayLike, onset: str = "contact") -> np.ndarray:
+    """Where the ``phased`` onset holds the law overlap at 2u (L >= u > 0): there d(u + L_seen)/du = 2 and the
+    neighbours' forces do not move it (dL_seen/dL = 0); elsewhere both derivatives are 1 (:func:`onset_offset`)."""
+    overlap = np.asarray(overlap_m, dtype=float)
+    if onset == "contact":
+        return np.zeros(overlap.shape, dtype=bool)
+    return (overlap > 0) & (np.asarray(offset_m, dtype=float) >= overlap)
+
+
 def grain_offsets(normals: ArrayLike, forces: ArrayLike, radius_m: float, young_pa: float,
                   poisson: float, source: str = "equation_6_1") -> np.ndarray:
     """L(j) = sum_{k != j} U(F_k) sin^2(theta_jk) / 2 [m] for the m contacts of one grain.
@@ -150,6 +179,22 @@ class LateralCoupling:
         per_side = np.einsum("ij,ij->i", sums[self.body], self.projection)
         # A contact's own term is zero by construction; round-off can leave -1e-30: clip.
         return np.clip(per_side[:self.count] + per_side[self.count:], 0.0, None)
+
+    def restricted(self, contacts: ArrayLike) -> "LateralCoupling":
+        """The coupling of a subset of these contacts (``contacts``: their indices, in the order the offsets come
+        back), without the geometry rebuilt: the per-body sums then run over the subset's contacts only. A contact's
+        offsets are exact in it when every contact of its two grains is in the subset (what the law adapter's
+        light-contact hook keeps: the light contacts and every contact sharing a grain with one), so a per-step
+        evaluation costs the subset's size, not the packing's."""
+        chosen = np.asarray(contacts, dtype=np.intp)
+        both = np.concatenate([chosen, chosen + self.count])
+        subset = object.__new__(LateralCoupling)
+        subset.count, subset.nbodies = chosen.shape[0], self.nbodies
+        subset.expansion, subset.young_pa, subset.poisson = self.expansion, self.young_pa, self.poisson
+        subset.body, subset.grain, subset.radius = self.body[both], self.grain[both], self.radius[both]
+        subset.basis, subset.projection = self.basis[both], self.projection[both]
+        subset.index = ((7 * subset.body)[:, None] + np.arange(7)).ravel()
+        return subset
 
 
 def contact_offsets(body1: ArrayLike, body2: ArrayLike, normals: ArrayLike, forces: ArrayLike,

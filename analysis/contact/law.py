@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from analysis.contact import hertz, linear, rough_gt, rough_power, tatara
+from analysis.contact.lateral_extension import LATERAL_EXTENSION_ONSETS
 from analysis.schema import CaseError, Field, in_interval, positive
 
 RIGID_PLANE = np.inf
@@ -70,6 +71,7 @@ class ContactLaw:
     poisson: float
     lateral_extension: bool = False
     lateral_extension_source: str = "equation_6_1"
+    lateral_extension_onset: str = "contact"  # lateral_extension.onset_offset: the bulge from first touch or phased in
     roughness: str = "none"
     parameters: dict[str, Any] = field(default_factory=dict)
 
@@ -96,7 +98,7 @@ class ContactLaw:
 
     def __hash__(self) -> int:
         return hash((self.base, self.young_pa, self.poisson, self.lateral_extension, self.lateral_extension_source,
-                     self.roughness,
+                     self.lateral_extension_onset, self.roughness,
                      tuple(sorted(self.parameters.items()))))
 
     def _kernel(self, force_guess_n: ArrayLike | None = None) -> tuple[ModuleType, dict[str, Any]]:
@@ -221,6 +223,7 @@ def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> Cont
     base = table.pop("base", "hertz")
     lateral = bool(table.pop("lateral_extension", False))
     source = table.pop("lateral_extension_source", "equation_6_1")
+    onset = table.pop("lateral_extension_onset", "contact")
     roughness = table.pop("roughness", "none")
     if base not in BASE_LAWS:
         raise CaseError("law.base", f"unknown value {base!r}; allowed: {', '.join(map(repr, BASE_LAWS))}")
@@ -232,7 +235,8 @@ def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> Cont
     parameters = {key: float(table.get(key, PARAMETER_FIELDS[key].default))
                   for key in sorted(law_parameter_names(base, roughness))}
     return ContactLaw(base=base, young_pa=float(young_pa), poisson=float(poisson),
-                      lateral_extension=lateral, lateral_extension_source=source, roughness=roughness,
+                      lateral_extension=lateral, lateral_extension_source=source, lateral_extension_onset=onset,
+                      roughness=roughness,
                       parameters=parameters)
 
 
@@ -251,6 +255,13 @@ def law_fields() -> dict[str, Field]:
                                           "Where U(F, nu) comes from: Tatara's closed form (equation_6_1, the paper's "
                                           "Eq. 6.1) or this package's FEM (fem: reference/fem_package table).",
                                           choices=("equation_6_1", "fem")),
+        "lateral_extension_onset": Field(str, "contact", "-",
+                                         "How a contact that closes inside a neighbour's bulge (offset L > overlap u) "
+                                         "sees it: contact: the whole L from the first touch (the force jumps to f(L) "
+                                         "at u = 0); phased: min(L, u), F = f(2u) until u = L (continuous). Random "
+                                         "packings at nu = 0.49 and damping 0.2 settle only with phased "
+                                         "(analysis.contact.lateral_extension.onset_offset).",
+                                         choices=LATERAL_EXTENSION_ONSETS),
         "roughness": Field(str, "none", "-", "Surface-roughness model on top of the base law (rough_gt: "
                                              "Greenwood-Tripp 1967 numerical; rough_power: closed-form power law "
                                              "joined to the offset base law).",
