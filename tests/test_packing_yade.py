@@ -418,15 +418,17 @@ def test_lateral_coupling_uses_the_contact_geometry_and_reaches_its_fixed_point(
 
 
 def test_poisson_corrected_random_packing_settles_at_the_hertz_damping(run_case):
-    """Tatara + lateral extension at nu = 0.49 in a random packing at damping 0.2, 0.1-100 MPa: with the light
-    contacts re-imposed every step (light_contact_ratio = 0.05) every level settles within the case's 40 000 steps;
-    without (0, the default) the 31.6 MPa level stalls at a stress residual of ~4e-4 and the run fails
-    (benchmarks/results/packing_performance_notes.md). The hook runs right after the InteractionLoop; K0 rises with
-    sigma' faster than Hertz's 1/3."""
+    """Tatara + lateral extension at nu = 0.49 in a random packing at damping 0.2, 0.1-100 and 50-200 MPa: with the
+    phased onset (law.lateral_extension_onset) and the light contacts re-imposed every step (light_contact_ratio =
+    0.2) every level settles within the case's 40 000 steps (measured 506-4 940). With the contact onset the
+    200 MPa level stalls (stress residual 2e-3 after 100 000 steps; with ratio 0 already the 31.6 MPa one), and
+    without the hook other seeds stall at 31.6-141 MPa (benchmarks/results/packing_performance_notes.md). The hook
+    runs right after the InteractionLoop; K0 rises with sigma' faster than Hertz's 1/3."""
     table, sidecar = only(run_case(SMOKE / "packing_random_poisson_smoke.toml"))
     assert sidecar["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop", "PyRunner",
                                   "GlobalStiffnessTimeStepper", "TriaxialStressController", "NewtonIntegrator"]
-    assert sidecar["case"]["numerics"]["damping"] == 0.2 and len(table) == 7
+    assert sidecar["case"]["law"]["lateral_extension_onset"] == "phased"
+    assert sidecar["case"]["numerics"]["damping"] == 0.2 and len(table) == 12
     assert (table.steps < 40_000).all() and (table.stress_residual < 1e-4).all()
     assert (table.law_residual < 1e-3).all()  # the largest contact's; the test's force-weighted one is below 1e-4
     stress, bulk = table.effective_stress_pa.to_numpy(), table.bulk_modulus_pa.to_numpy()
