@@ -185,3 +185,18 @@ def test_phased_onset_is_continuous_at_first_touch_and_exact_once_the_overlap_pa
     assert not lat.onset_phased(offset, overlap, "contact").any()
     with pytest.raises(ValueError, match="onset"):
         lat.onset_offset(offset, overlap, "gap")
+
+
+def test_offset_matrix_gives_the_offsets_of_chosen_contacts_for_any_forces():
+    # Eq. 6.1 is linear in F: the hook's sparse rows must reproduce the per-body sums for every force vector, on a
+    # scene with walls (non-deformable bodies); the FEM source's U is not linear and has no matrix
+    rng = np.random.default_rng(11)
+    body1, body2, normals, forces, radius, deformable = _random_scene(rng, 30, 150)
+    coupling = lat.LateralCoupling(body1, body2, normals, radius, deformable, E, NU)
+    rows = np.array([0, 5, 77, 149])
+    matrix = coupling.offset_matrix(rows)
+    assert matrix.shape == (4, 150)
+    for scale in (0.3, 1.0, 4.0):
+        assert_allclose(matrix @ np.clip(scale * forces, 0, None), coupling.offsets(scale * forces)[rows], rtol=1e-12,
+                        atol=1e-25)
+    assert lat.LateralCoupling(body1, body2, normals, radius, deformable, E, NU, "fem").offset_matrix(rows) is None

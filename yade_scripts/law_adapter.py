@@ -96,6 +96,7 @@ class LightContacts:
     friction_coefficient: float | None  # tan(phi) of frictional grains (the Coulomb limit follows the offset)
     coupling: LateralCoupling  # the update's, restricted to the support: the light offsets from its forces
     light_index: np.ndarray  # the light contacts' places in the support
+    offset_matrix: object | None  # LateralCoupling.offset_matrix of those places (linear U), else None
     support_interactions: list  # the contacts sharing a grain with a light one (their L's inputs), light ones too
 
 
@@ -428,9 +429,10 @@ class LawAdapter:
         curvature = self.law.normal_curvature(delta, radius, partner)
         friction = (math.tan(float(O.bodies[int(contacts.body1[0])].material.frictionAngle))
                     if contacts.frictional_grains else None)
+        coupling, places = contacts.coupling.restricted(support), np.searchsorted(support, light)
         self.light_contacts = LightContacts([contacts.interactions[index] for index in light.tolist()], offset[light],
-                                            delta, force_n[light], slope, curvature, friction,
-                                            contacts.coupling.restricted(support), np.searchsorted(support, light),
+                                            delta, force_n[light], slope, curvature, friction, coupling, places,
+                                            coupling.offset_matrix(places),
                                             [contacts.interactions[index] for index in support.tolist()])
 
     def reimpose_light_contacts(self) -> None:
@@ -444,7 +446,10 @@ class LawAdapter:
             return
         support_force = [float(interaction.phys.normalForce.norm()) if interaction.isReal else 0.0
                          for interaction in light.support_interactions]
-        light.offsets_m = light.coupling.offsets(support_force)[light.light_index]
+        if light.offset_matrix is not None:  # one sparse product (Eq. 6.1 is linear in F)
+            light.offsets_m = light.offset_matrix @ np.array(support_force)
+        else:
+            light.offsets_m = light.coupling.offsets(support_force)[light.light_index]
         live = [index for index, interaction in enumerate(light.interactions) if interaction.isReal]
         if not live:
             return

@@ -26,6 +26,7 @@ Units: m, Pa, N.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 from numpy.typing import ArrayLike
 
 from analysis.contact.lateral_extension_table import extension_ratio
@@ -42,7 +43,7 @@ def expansion_coefficient(radius_m: ArrayLike, young_pa: ArrayLike, poisson: Arr
 
 def radial_expansion(force_n: ArrayLike, radius_m: ArrayLike, young_pa: ArrayLike, poisson: ArrayLike) -> np.ndarray:
     """U(R) [m]: outward radial displacement of the equator under a diametral pair F (Eq. 6.1)."""
-    force = np.clip(np.asarray(force_n, dtype=float), 0.0, None)
+    force = np.maximum(np.asarray(force_n, dtype=float), 0.0)  # np.clip costs ~25 us a call here
     return force * expansion_coefficient(radius_m, young_pa, poisson)
 
 
@@ -171,14 +172,40 @@ class LateralCoupling:
     def offsets(self, forces: ArrayLike) -> np.ndarray:
         """L_p(j) + L_q(j) [m] for every contact j at the compressive normal forces ``forces`` (m,) [N]
         (negative ones count as zero)."""
-        force = np.clip(np.asarray(forces, dtype=float), 0.0, None)
+        force = np.maximum(np.asarray(forces, dtype=float), 0.0)
         both = np.concatenate([force, force])
         w = 0.5 * np.where(self.grain, self.expansion(both, self.radius, self.young_pa, self.poisson), 0.0)
         sums = np.bincount(self.index, weights=(w[:, None] * self.basis).ravel(),
                            minlength=7 * self.nbodies).reshape(self.nbodies, 7)
         per_side = np.einsum("ij,ij->i", sums[self.body], self.projection)
         # A contact's own term is zero by construction; round-off can leave -1e-30: clip.
-        return np.clip(per_side[:self.count] + per_side[self.count:], 0.0, None)
+        return np.maximum(per_side[:self.count] + per_side[self.count:], 0.0)
+
+    def offset_matrix(self, rows: ArrayLike) -> sp.csr_matrix | None:
+        """A (len(rows), count) [m/N] with offsets(F)[rows] = A @ max(F, 0) where U is linear in F (Eq. 6.1:
+        A_jk = sum over the grains p that j and k share of u_p sin^2(theta_jk) / 2, u_p = U_p / F); None for a U that
+        is not (the ``fem`` source). For evaluating a few contacts' offsets many times (the law adapter's per-step
+        light-contact hook): one sparse product instead of the per-body sums over every contact."""
+        if self.expansion is not radial_expansion:
+            return None
+        rows = np.asarray(rows, dtype=np.intp)
+        sides = np.concatenate([rows, rows + self.count])  # both sides of each row: its two bodies
+        row_of_side = np.tile(np.arange(len(rows)), 2)
+        order = np.argsort(self.body, kind="stable")
+        ordered = self.body[order]
+        start = np.searchsorted(ordered, self.body[sides], side="left")
+        counts = np.searchsorted(ordered, self.body[sides], side="right") - start
+        counts = np.where(self.grain[sides], counts, 0)  # a wall side bulges nothing
+        side = np.repeat(np.arange(len(sides)), counts)
+        within = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+        other = order[np.repeat(start, counts) + within]  # the sides on the same body
+        contact = other % self.count
+        distinct = contact != rows[row_of_side[side]]
+        side, other, contact = side[distinct], other[distinct], contact[distinct]
+        cosine_squared = np.sum(self.basis[sides[side], 1:] * _OUTER_WEIGHTS * self.basis[other, 1:], axis=1)
+        coefficient = expansion_coefficient(self.radius[sides[side]], self.young_pa, self.poisson)
+        values = 0.5 * coefficient * (1.0 - cosine_squared)
+        return sp.coo_matrix((values, (row_of_side[side], contact)), shape=(len(rows), self.count)).tocsr()
 
     def restricted(self, contacts: ArrayLike) -> "LateralCoupling":
         """The coupling of a subset of these contacts (``contacts``: their indices, in the order the offsets come
