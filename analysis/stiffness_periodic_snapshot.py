@@ -65,6 +65,7 @@ def periodic_contacts_from_snapshot(snapshot: Any, centres_m: np.ndarray, radii_
     loaded = forces > 0
     mean_force = float(np.mean(forces[loaded])) if loaded.any() else 1.0
     force_mismatch = np.abs(law.normal_force(law_overlap[loaded], r1[loaded], r2[loaded]) - forces[loaded]) / mean_force
+    forces = np.where(closed, forces, 0.0)  # opening contacts: see stiffness_snapshot's docstring
     shear = None
     if tangential_stiffness_n_per_m is not None and with_shear_forces:
         shear = np.asarray(snapshot.grain_shear_vectors, dtype=float).reshape(-1, 3)

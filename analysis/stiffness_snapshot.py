@@ -19,6 +19,12 @@ law everywhere, 3e-4 to 6e-3 in the smoke packings run to a law residual of 1e-4
 updates carry YADE's own force). Friction: ``friction_coefficient`` mu = tan(phi) (scalar or per contact) lets
 the kernel find the contacts at the Coulomb limit; YADE's Mindlin law with ``includeAdhesion`` (the law adapter's
 two-constant form) slides at mu (f + adhesionForce), so pass ``adhesion_forces_n`` then.
+
+Opening contacts: YADE's forces are those of the step's start, the positions of its end, so a contact that YADE
+still loads can have a geometric overlap <= 0 in the snapshot (it opened during the step). It has no law tangent
+(k = 0) and the coupled kernel cannot take it (a loaded contact needs k > 0: the level lost its moduli at 1 MPa in
+an N = 300 packing at nu = 0.49); it is unloaded instead (f = 0), its force counted in ``law_force_mismatch``.
+With lateral_extension_onset = "phased" its law force tends to 0 as the overlap does, so little is dropped.
 """
 from __future__ import annotations
 
@@ -122,6 +128,7 @@ def contacts_from_snapshot(snapshot: Any, centres_m: np.ndarray, radii_m: np.nda
     mismatch = np.abs(law.normal_force(law_overlap[loaded], r1[loaded], r2[loaded]) - forces[loaded]) / mean_force
     wall_mismatch = np.abs(law.normal_force(wall_law_overlap[wall_loaded], radii[wall_grains[wall_loaded]])
                            - wall_forces[wall_loaded]) / mean_force
+    forces, wall_forces = np.where(closed, forces, 0.0), np.where(touching, wall_forces, 0.0)  # opening contacts: module docstring
     shear = None
     if tangential_stiffness_n_per_m is not None and with_shear_forces:
         shear = np.asarray(snapshot.grain_shear_vectors, dtype=float).reshape(-1, 3)

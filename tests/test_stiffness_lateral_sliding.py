@@ -147,6 +147,35 @@ def test_coupled_snapshot_round_trip(coupled_fcc):
     assert_allclose(sm.tangent_moduli(converted).stiffness_pa, sm.tangent_moduli(contacts).stiffness_pa, rtol=1e-8)
 
 
+def test_snapshot_unloads_a_contact_that_opened_during_the_step(coupled_fcc):
+    """A contact YADE still loads whose snapshot overlap is <= 0 (it opened during the step) has no law tangent;
+    the coupled kernel needs k > 0 at every loaded contact, so the snapshot unloads it and counts its force in the
+    mismatch: the moduli exist, and its force is what the mismatch reports (~F / mean F)."""
+    law, packing = coupled_fcc
+    contacts = packings.contacts_from_law(law, packing)
+    arms = -(packing.radii_m[contacts.wall_grains] - 1e-7)[:, None] * sm.WALL_NORMALS[contacts.wall_index]
+    axis = contacts.wall_index // 2
+    overlaps = packing.radii_m[contacts.wall_grains] - (packing.box_sides_m[axis] / 2
+                                                       - np.abs(packing.centres_m[contacts.wall_grains, axis]))
+    pair = int(np.argmin(contacts.forces_n + np.where(contacts.forces_n > 0, 0, np.inf)))
+    r1, r2 = packing.radii_m[contacts.pairs[pair]]
+    lengths = contacts.lengths_m.copy()
+    lengths[pair] = r1 + r2 + 1e-12  # opened by a picometre
+    forces = contacts.forces_n.copy()
+    snapshot = SimpleNamespace(grain_pairs=contacts.pairs, grain_forces=forces,
+                               grain_normal_vectors=forces[:, None] * contacts.normals,
+                               branch=lengths[:, None] * contacts.normals,
+                               grain_shear_vectors=np.zeros((len(contacts.pairs), 3)),
+                               wall_grains=contacts.wall_grains, wall_forces=contacts.wall_forces_n, wall_arms=arms,
+                               wall_overlaps=overlaps)
+    converted, mismatch = snapshots.contacts_from_snapshot(snapshot, packing.centres_m, packing.radii_m,
+                                                           packing.box_sides_m, law)
+    assert converted.forces_n[pair] == 0.0 and converted.stiffness_n_per_m[pair] == 0.0
+    mean = np.mean(np.r_[forces[forces > 0], contacts.wall_forces_n[contacts.wall_forces_n > 0]])
+    assert_allclose(mismatch, forces[pair] / mean, rtol=1e-6)
+    assert np.isfinite(sm.tangent_moduli(converted).bulk_modulus_equal_stress_pa)
+
+
 def test_frictional_single_grain_with_lateral_extension_is_the_frictionless_one():
     law = coupled_law(0.3)
     state = single_grain.grain_state(law, 1e6, R)
