@@ -145,10 +145,10 @@ NUMERICS_FIELDS: dict[str, Field] = {
                                  "fraction of their geometric overlap u get the coupled law f(u + L) re-imposed every "
                                  "step between law updates, L following their grains' other forces (their "
                                  "two-constant form falls behind the law and feeds a vibration that stalls levels "
-                                 "above ~30 MPa at damping 0.2; yade_scripts.law_adapter). 0: never (the default: "
-                                 "0.05 lets an N = 100 packing at nu = 0.49 and damping 0.2 settle to 100 MPa, two of "
-                                 "four seeds to 200 MPa, at ~3x the Hertz run's CPU time; "
-                                 "benchmarks/results/packing_performance_notes.md).",
+                                 "above ~30 MPa at damping 0.2; yade_scripts.law_adapter). 0: never (the default). "
+                                 "With law.lateral_extension_onset = 'phased', 0.2 lets N = 100 and 300 packings at "
+                                 "nu = 0.49 and damping 0.2 settle every level to 200 MPa "
+                                 "(benchmarks/results/packing_performance_notes.md).",
                                  check=in_interval(0.0, 1.0e3), applies_to=("random",)),
     "level_approach": Field(str, "servo", "-",
                             "Random packings in walls: how a level's equilibrium is reached from the last one. "
