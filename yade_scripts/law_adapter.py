@@ -22,6 +22,10 @@ update the contacts with L > ``light_contact_ratio`` u are remembered (grain pai
 hook (:meth:`LawAdapter.reimpose_light_contacts`) re-imposes f(u + L) on them, L from the current forces of their
 grains' other contacts (the normals held at the update's) (benchmarks/results/packing_performance_notes.md).
 
+Onset: the law overlap is u + onset_offset(L, u) (``law.lateral_extension_onset``; with "phased" min(L, u), so a contact
+closing inside a neighbour's bulge carries f(2u) and tangent 2 f'(2u) instead of jumping to f(L) at first touch,
+:func:`analysis.contact.lateral_extension.onset_offset`); :meth:`LawAdapter.overlap_gain` is that factor 2.
+
 The law residual max |F_yade - F_law(un)| / mean F_law is part of every equilibrium test, so no
 contact can carry a stale or default stiffness at a recorded state.
 
