@@ -8,13 +8,16 @@ PYTHON=/usr/bin/python3
 
 usage() {
   cat <<'USAGE'
-usage: ./run_all.sh [--cores N] [--dry-run] [--target default|large|bulk|all|fem] [CASE.toml ...]
+usage: ./run_all.sh [--cores N] [--dry-run] [--target default|large|bulk|poisson|all|fem] [CASE.toml ...]
 
   --target default  cases/*.toml: results in results/, their report in report/ (the default)
   --target large    cases/large/*.toml (hours on one core): report in report/large/
   --target bulk     cases/large/packing_{bulk,path_scatter}_*.toml: the laws' Delta n at N = 1000 in a periodic
                     cell and in walls, and the loading path's share of the scatter of n (about 3.5 core-hours):
                     report in report/bulk/
+  --target poisson  cases/large/poisson_study_*.toml: the Poisson effect's Delta n in random packings at
+                    N = 300 and 1000, nu = 0.2 and 0.49, both ranges, at damping 0.2 (about 3 core-hours):
+                    report in report/poisson/
   --target all      both
   --target fem      regenerate the FEniCSx single-grain reference in reference/fem_package/ (tens of minutes)
   CASE.toml ...     only these cases (instead of a target): results in results/, report in results/report/
@@ -46,7 +49,7 @@ while [ $# -gt 0 ]; do
   shift
 done
 [[ "$cores" =~ ^[1-9][0-9]*$ ]] || { echo "run_all.sh: --cores takes a whole number >= 1, got '$cores'" >&2; exit 2; }
-case "$target" in default|large|bulk|all|fem) ;; *) echo "run_all.sh: unknown target '$target' (default, large, bulk, all, fem)" >&2; exit 2 ;; esac
+case "$target" in default|large|bulk|poisson|all|fem) ;; *) echo "run_all.sh: unknown target '$target' (default, large, bulk, poisson, all, fem)" >&2; exit 2 ;; esac
 
 if [ "$target" = fem ]; then tools/install_debian_packages.sh --fem; else tools/install_debian_packages.sh; fi
 
@@ -59,6 +62,7 @@ else
     default) "$PYTHON" -m analysis.cases cases/*.toml || exit $? ;;
     large) "$PYTHON" -m analysis.cases cases/large/*.toml || exit $? ;;
     bulk) "$PYTHON" -m analysis.cases cases/large/packing_bulk_*.toml cases/large/packing_path_scatter_*.toml || exit $? ;;
+    poisson) "$PYTHON" -m analysis.cases cases/large/poisson_study_*.toml || exit $? ;;
     all) "$PYTHON" -m analysis.cases cases/*.toml cases/large/*.toml || exit $? ;;
   esac
   config=(target="$target")
@@ -79,6 +83,7 @@ if [ $status -ne 0 ] && [ ${#dry_run[@]} -eq 0 ] && [ "$target" != fem ]; then
       case "$name" in
         default) files=(cases/*.toml); dir=report ;;
         bulk) files=(cases/large/packing_bulk_*.toml cases/large/packing_path_scatter_*.toml); dir=report/bulk ;;
+        poisson) files=(cases/large/poisson_study_*.toml); dir=report/poisson ;;
         *) files=(cases/large/*.toml); dir=report/large ;;
       esac
       "$PYTHON" -m analysis.report --report "$dir" --target "$name" --cases "${files[@]}" || true

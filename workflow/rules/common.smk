@@ -12,11 +12,14 @@ from analysis.packing import grain_count
 ROOT = Path(workflow.basedir).parent
 # the bulk target: the laws' Delta n at N = 1000 (cell and walls) and the path scatter of one seed (N = 300)
 BULK_CASE_PATTERNS = ("cases/large/packing_bulk_*.toml", "cases/large/packing_path_scatter_*.toml")
+# the poisson target: the Poisson effect's Delta n in random packings at damping 0.2 (N = 300 and 1000, both ranges)
+POISSON_CASE_PATTERN = "cases/large/poisson_study_*.toml"
 TARGET_CASES = {"default": sorted(str(path.relative_to(ROOT)) for path in ROOT.glob("cases/*.toml")),
                 "large": sorted(str(path.relative_to(ROOT)) for path in ROOT.glob("cases/large/*.toml")),
                 "bulk": sorted(str(path.relative_to(ROOT)) for pattern in BULK_CASE_PATTERNS
-                               for path in ROOT.glob(pattern))}
-TARGET_REPORTS = {"default": "report", "large": "report/large", "bulk": "report/bulk"}
+                               for path in ROOT.glob(pattern)),
+                "poisson": sorted(str(path.relative_to(ROOT)) for path in ROOT.glob(POISSON_CASE_PATTERN))}
+TARGET_REPORTS = {"default": "report", "large": "report/large", "bulk": "report/bulk", "poisson": "report/poisson"}
 USER_REPORT = "results/report"
 # Data files that the simulation reads besides its code.
 RUN_DATA = ["analysis/contact/data/rough_gt_tables.npz", "reference/fem_package/fem_lateral_extension_table.csv"]
@@ -55,7 +58,8 @@ def studies() -> dict[str, dict]:
     """{report folder: its runs} for what the configuration asks: a user's cases, or a target's."""
     if config["cases"]:
         return {USER_REPORT: runs_of(config["cases"])}
-    names = {"default": ["default"], "large": ["large"], "bulk": ["bulk"], "all": ["default", "large"],
+    names = {"default": ["default"], "large": ["large"], "bulk": ["bulk"], "poisson": ["poisson"],
+             "all": ["default", "large"],
              "fem": []}[config["target"]]
     return {TARGET_REPORTS[name]: runs_of(TARGET_CASES[name]) for name in names}
 
