@@ -20,9 +20,9 @@ from analysis.contact.law import make_law
 R = 1.0e-3
 
 
-def coupled_law(nu, base="hertz", source="equation_6_1"):
-    return make_law({"base": base, "lateral_extension": True, "lateral_extension_source": source},
-                    2 * 29.0e9 * (1 + nu), nu)
+def coupled_law(nu, base="hertz", source="equation_6_1", onset="contact"):
+    return make_law({"base": base, "lateral_extension": True, "lateral_extension_source": source,
+                     "lateral_extension_onset": onset}, 2 * 29.0e9 * (1 + nu), nu)
 
 
 def simple_cubic_tangent(law, force_n, cells):
@@ -125,22 +125,26 @@ def test_coupled_eigen_paths_agree(coupled_fcc, monkeypatch):
     assert not dense.indefinite
 
 
-def test_coupled_snapshot_round_trip(coupled_fcc):
-    """contacts_from_snapshot rebuilds the offsets from the snapshot's forces and evaluates k at delta + L."""
-    law, packing = coupled_fcc
-    contacts = packings.contacts_from_law(law, packing)
+def wall_snapshot(contacts, packing, lengths_m):
+    """A duck-typed ContactSnapshot of a reference packing's contacts, the pairs' centre distances ``lengths_m``."""
     arms = -(packing.radii_m[contacts.wall_grains] - 1e-7)[:, None] * sm.WALL_NORMALS[contacts.wall_index]
     axis = contacts.wall_index // 2
     overlaps = packing.radii_m[contacts.wall_grains] - (packing.box_sides_m[axis] / 2
                                                        - np.abs(packing.centres_m[contacts.wall_grains, axis]))
-    snapshot = SimpleNamespace(grain_pairs=contacts.pairs, grain_forces=contacts.forces_n,
-                               grain_normal_vectors=contacts.forces_n[:, None] * contacts.normals,
-                               branch=contacts.lengths_m[:, None] * contacts.normals,
-                               grain_shear_vectors=np.zeros((len(contacts.pairs), 3)),
-                               wall_grains=contacts.wall_grains, wall_forces=contacts.wall_forces_n, wall_arms=arms,
-                               wall_overlaps=overlaps)
-    converted, mismatch = snapshots.contacts_from_snapshot(snapshot, packing.centres_m, packing.radii_m,
-                                                           packing.box_sides_m, law)
+    return SimpleNamespace(grain_pairs=contacts.pairs, grain_forces=contacts.forces_n,
+                           grain_normal_vectors=contacts.forces_n[:, None] * contacts.normals,
+                           branch=lengths_m[:, None] * contacts.normals,
+                           grain_shear_vectors=np.zeros((len(contacts.pairs), 3)),
+                           wall_grains=contacts.wall_grains, wall_forces=contacts.wall_forces_n, wall_arms=arms,
+                           wall_overlaps=overlaps)
+
+
+def test_coupled_snapshot_round_trip(coupled_fcc):
+    """contacts_from_snapshot rebuilds the offsets from the snapshot's forces and evaluates k at delta + L."""
+    law, packing = coupled_fcc
+    contacts = packings.contacts_from_law(law, packing)
+    converted, mismatch = snapshots.contacts_from_snapshot(wall_snapshot(contacts, packing, contacts.lengths_m),
+                                                           packing.centres_m, packing.radii_m, packing.box_sides_m, law)
     assert mismatch < 1e-9 and converted.lateral_extension == contacts.lateral_extension
     assert_allclose(converted.stiffness_n_per_m, contacts.stiffness_n_per_m, rtol=1e-9)
     assert_allclose(converted.wall_stiffness_n_per_m, contacts.wall_stiffness_n_per_m, rtol=1e-9)
@@ -153,23 +157,13 @@ def test_snapshot_unloads_a_contact_that_opened_during_the_step(coupled_fcc):
     mismatch: the moduli exist, and its force is what the mismatch reports (~F / mean F)."""
     law, packing = coupled_fcc
     contacts = packings.contacts_from_law(law, packing)
-    arms = -(packing.radii_m[contacts.wall_grains] - 1e-7)[:, None] * sm.WALL_NORMALS[contacts.wall_index]
-    axis = contacts.wall_index // 2
-    overlaps = packing.radii_m[contacts.wall_grains] - (packing.box_sides_m[axis] / 2
-                                                       - np.abs(packing.centres_m[contacts.wall_grains, axis]))
     pair = int(np.argmin(contacts.forces_n + np.where(contacts.forces_n > 0, 0, np.inf)))
     r1, r2 = packing.radii_m[contacts.pairs[pair]]
     lengths = contacts.lengths_m.copy()
     lengths[pair] = r1 + r2 + 1e-12  # opened by a picometre
-    forces = contacts.forces_n.copy()
-    snapshot = SimpleNamespace(grain_pairs=contacts.pairs, grain_forces=forces,
-                               grain_normal_vectors=forces[:, None] * contacts.normals,
-                               branch=lengths[:, None] * contacts.normals,
-                               grain_shear_vectors=np.zeros((len(contacts.pairs), 3)),
-                               wall_grains=contacts.wall_grains, wall_forces=contacts.wall_forces_n, wall_arms=arms,
-                               wall_overlaps=overlaps)
-    converted, mismatch = snapshots.contacts_from_snapshot(snapshot, packing.centres_m, packing.radii_m,
-                                                           packing.box_sides_m, law)
+    forces = contacts.forces_n
+    converted, mismatch = snapshots.contacts_from_snapshot(wall_snapshot(contacts, packing, lengths), packing.centres_m,
+                                                           packing.radii_m, packing.box_sides_m, law)
     assert converted.forces_n[pair] == 0.0 and converted.stiffness_n_per_m[pair] == 0.0
     mean = np.mean(np.r_[forces[forces > 0], contacts.wall_forces_n[contacts.wall_forces_n > 0]])
     assert_allclose(mismatch, forces[pair] / mean, rtol=1e-6)
@@ -280,9 +274,7 @@ def test_phased_onset_rows_match_finite_differences_of_a_random_packing():
     the bordered system are dF/(2k) = d delta with no C or H term. A 40-grain random packing at nu = 0.49 and ~1 GPa
     has 17 of its 166 contacts phased; central differences (eps = 1e-6) of Newton-equilibrated states: measured
     4.0e-10 of max M, against 5.8e-2 with the phased rows treated as the contact form's."""
-    nu = 0.49
-    law = make_law({"base": "hertz", "lateral_extension": True, "lateral_extension_onset": "phased"},
-                   2 * 29.0e9 * (1 + nu), nu)
+    law = coupled_law(0.49, onset="phased")
     packing = packings.random_packing(law, 40, R, 0.66, seed=1)
     contacts = packings.contacts_from_law(law, packing)
     assert int(np.sum(contacts.lateral_extension.phased_contacts)) >= 10

@@ -21,8 +21,9 @@ MINDLIN = float(mindlin_stiffness_ratio(NU))
 SQRT2 = np.sqrt(2.0)
 
 
-def law_of(base="hertz", nu=NU, lateral=False):
-    return make_law({"base": base, "lateral_extension": lateral}, 2 * 29.0e9 * (1 + nu), nu)
+def law_of(base="hertz", nu=NU, lateral=False, onset=None):
+    table = {"base": base, "lateral_extension": lateral, **({"lateral_extension_onset": onset} if onset else {})}
+    return make_law(table, 2 * 29.0e9 * (1 + nu), nu)
 
 
 def fcc_closed_form(contacts):
@@ -303,9 +304,7 @@ def test_phased_onset_in_the_cell_by_newton_finite_differences():
     """The phased onset's rows (no C, no H, the affine H of the cell strain included) in a 40-grain random cell at
     nu = 0.49: 5 of 152 contacts phased; strain 1e-7, measured 5.6e-10 of max |C|, against 1.6e-2 with the phased
     rows treated as the contact form's."""
-    nu = 0.49
-    law = make_law({"base": "hertz", "lateral_extension": True, "lateral_extension_onset": "phased"},
-                   2 * 29.0e9 * (1 + nu), nu)
+    law = law_of("hertz", 0.49, lateral=True, onset="phased")
     packing = packings.random_periodic_packing(law, 40, R, 0.68, seed=1)
     contacts = packings.periodic_contacts_from_law(law, packing)
     assert int(np.sum(contacts.lateral_extension.phased_contacts)) >= 3
