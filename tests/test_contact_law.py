@@ -173,4 +173,20 @@ def test_second_order_expansion_error_is_third_order():
         errors.append((abs(expanded - law.normal_force(start + step, R, R))[0],
                        abs(tangent - law.normal_stiffness(start + step, R, R))[0]))
     assert 7.0 < errors[0][0] / errors[1][0] < 9.0 and 3.5 < errors[0][1] / errors[1][1] < 4.5
-    assert_allclose(expanded_force_and_stiffness(force, slope, curvature, 0.0)[0], force, rtol=0)
+    assert_allclose(expanded_force_and_stiffness(force, slope, curvature, 0.0)[0], force, rtol=1e-15)
+
+
+def test_expansion_is_exact_for_hertz_from_a_contact_just_closed():
+    # the hook expands about the update's overlap; under the phased onset a contact just closed inside a bulge has
+    # delta_0 = 2 u_0 -> 0, where F's curvature diverges: g = F^(2/3) is linear in delta for Hertz, so the expansion
+    # must stay exact from delta_0 = 1e-12 m to 100 times that (a Taylor series of F is 3.8 times too large there)
+    law = make_law({"base": "hertz", "lateral_extension": False, "roughness": "none"}, E, NU)
+    start = np.array([1e-12])
+    force, slope, curvature = (law.normal_force(start, R, R), law.normal_stiffness(start, R, R),
+                               law.normal_curvature(start, R, R))
+    for factor in (0.5, 3.0, 100.0):
+        expanded, tangent = expanded_force_and_stiffness(force, slope, curvature, (factor - 1.0) * start)
+        assert_allclose(expanded, law.normal_force(factor * start, R, R), rtol=1e-6)
+        assert_allclose(tangent, law.normal_stiffness(factor * start, R, R), rtol=1e-6)
+    taylor = force + 99 * start * (slope + 0.5 * curvature * 99 * start)
+    assert taylor[0] > 3 * law.normal_force(100 * start, R, R)[0]

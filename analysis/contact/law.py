@@ -203,18 +203,27 @@ def pair_overlap_at_stress(law: ContactLaw, stress_pa: float, radius_m: float) -
 
 def expanded_force_and_stiffness(force_n: ArrayLike, stiffness_n_per_m: ArrayLike, curvature_n_per_m2: ArrayLike,
                                  overlap_change_m: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """A pair law's force [N] and slope [N/m] at delta_0 + d from its second-order expansion about delta_0:
+    """A pair law's force [N] and slope [N/m] at delta_0 + d from the second-order expansion of g = F^(2/3) about
+    delta_0 (F_0 > 0):
 
-        F = F_0 + d (k_0 + c_0 d / 2),    k = k_0 + c_0 d,    both clipped at 0,
+        g = g_0 + g_1 d + g_2 d^2 / 2,   g_0 = F_0^(2/3),   g_1 = (2/3) F_0^(-1/3) k_0,
+        g_2 = (2/3) F_0^(-1/3) c_0 - (2/9) F_0^(-4/3) k_0^2,   F = g^(3/2),   k = (3/2) g^(1/2) (g_1 + g_2 d),
 
-    F_0, k_0, c_0 the law's force, slope and curvature at delta_0; the error is the third-order term of the
-    Taylor series (d^3 / 6 times the third derivative). No root solve: what the law adapter's per-step hook
-    evaluates between law updates (yade_scripts.law_adapter.LawAdapter.reimpose_light_contacts)."""
+    F_0, k_0, c_0 the law's force, slope and curvature at delta_0 (g and k clipped at 0). Why g: Hertz's g is linear
+    in delta (g_2 = 0), so the expansion is exact for Hertz at any d and its error for Tatara is a small third-order
+    term, also from an overlap delta_0 near 0, where the curvature of F itself diverges (~delta^-1/2) and a Taylor
+    series of F overshoots (3.8-fold at 100 delta_0 for Hertz, growing as d^2): a contact just closed inside a
+    neighbour's bulge under the phased onset has delta_0 = 2u_0 -> 0, and such an overshoot blew an N = 300 packing
+    out of its box. No root solve: what the law adapter's per-step hook evaluates between law updates
+    (yade_scripts.law_adapter.LawAdapter.reimpose_light_contacts)."""
     change = np.asarray(overlap_change_m, dtype=float)
+    force = np.maximum(np.asarray(force_n, dtype=float), 1e-300)
     slope, curvature = np.asarray(stiffness_n_per_m, dtype=float), np.asarray(curvature_n_per_m2, dtype=float)
-    tangent = np.maximum(slope + curvature * change, 0.0)
-    force = np.maximum(np.asarray(force_n, dtype=float) + change * (slope + 0.5 * curvature * change), 0.0)
-    return force, tangent
+    root = force ** (1.0 / 3.0)
+    g1 = (2.0 / 3.0) * slope / root
+    g2 = (2.0 / 3.0) * curvature / root - (2.0 / 9.0) * slope ** 2 / (force * root)
+    g = np.maximum(root ** 2 + change * (g1 + 0.5 * g2 * change), 0.0)
+    return g ** 1.5, np.maximum(1.5 * np.sqrt(g) * (g1 + g2 * change), 0.0)
 
 
 def make_law(law_table: dict[str, Any], young_pa: float, poisson: float) -> ContactLaw:
