@@ -15,7 +15,7 @@ usage: ./run_all.sh [--cores N] [--dry-run] [--target default|large|bulk|poisson
   --target bulk     cases/large/packing_{bulk,path_scatter}_*.toml: the laws' Delta n at N = 1000 in a periodic
                     cell and in walls, and the loading path's share of the scatter of n (about 3.5 core-hours):
                     report in report/bulk/
-  --target poisson  cases/large/poisson_study_*.toml: the Poisson effect's Delta n in random packings at
+  --target poisson  cases/poisson/*.toml: the Poisson effect's Delta n in random packings at
                     N = 300 and 1000, nu = 0.2 and 0.49, both ranges, at damping 0.2 (about 3 core-hours):
                     report in report/poisson/
   --target all      both
@@ -62,7 +62,7 @@ else
     default) "$PYTHON" -m analysis.cases cases/*.toml || exit $? ;;
     large) "$PYTHON" -m analysis.cases cases/large/*.toml || exit $? ;;
     bulk) "$PYTHON" -m analysis.cases cases/large/packing_bulk_*.toml cases/large/packing_path_scatter_*.toml || exit $? ;;
-    poisson) "$PYTHON" -m analysis.cases cases/large/poisson_study_*.toml || exit $? ;;
+    poisson) "$PYTHON" -m analysis.cases cases/poisson/*.toml || exit $? ;;
     all) "$PYTHON" -m analysis.cases cases/*.toml cases/large/*.toml || exit $? ;;
   esac
   config=(target="$target")
@@ -83,7 +83,7 @@ if [ $status -ne 0 ] && [ ${#dry_run[@]} -eq 0 ] && [ "$target" != fem ]; then
       case "$name" in
         default) files=(cases/*.toml); dir=report ;;
         bulk) files=(cases/large/packing_bulk_*.toml cases/large/packing_path_scatter_*.toml); dir=report/bulk ;;
-        poisson) files=(cases/large/poisson_study_*.toml); dir=report/poisson ;;
+        poisson) files=(cases/poisson/*.toml); dir=report/poisson ;;
         *) files=(cases/large/*.toml); dir=report/large ;;
       esac
       "$PYTHON" -m analysis.report --report "$dir" --target "$name" --cases "${files[@]}" || true

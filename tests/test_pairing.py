@@ -63,7 +63,7 @@ def test_the_report_stops_with_one_line(tmp_path):
     assert not (report_dir / "README.md").exists()
 
 
-@pytest.mark.parametrize("pattern", ["cases/*.toml", "cases/large/*.toml"])
+@pytest.mark.parametrize("pattern", ["cases/*.toml", "cases/large/*.toml", "cases/poisson/*.toml"])
 def test_shipped_cases_hold_no_ambiguous_pairing(pattern):
     """Every assembly run of a target's case files, keyed as the report keys them: no two are different
     experiments under one key (the path-scatter case first differed from the seed-spread one in its step cap)."""

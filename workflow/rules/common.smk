@@ -13,7 +13,7 @@ ROOT = Path(workflow.basedir).parent
 # the bulk target: the laws' Delta n at N = 1000 (cell and walls) and the path scatter of one seed (N = 300)
 BULK_CASE_PATTERNS = ("cases/large/packing_bulk_*.toml", "cases/large/packing_path_scatter_*.toml")
 # the poisson target: the Poisson effect's Delta n in random packings at damping 0.2 (N = 300 and 1000, both ranges)
-POISSON_CASE_PATTERN = "cases/large/poisson_study_*.toml"
+POISSON_CASE_PATTERN = "cases/poisson/*.toml"
 TARGET_CASES = {"default": sorted(str(path.relative_to(ROOT)) for path in ROOT.glob("cases/*.toml")),
                 "large": sorted(str(path.relative_to(ROOT)) for path in ROOT.glob("cases/large/*.toml")),
                 "bulk": sorted(str(path.relative_to(ROOT)) for pattern in BULK_CASE_PATTERNS

@@ -6,7 +6,7 @@ properties:
     type: string
     enum: [default, large, bulk, poisson, all, fem]
     default: default
-    description: "default: cases/*.toml and report/; large: cases/large/*.toml and report/large/; bulk: cases/large/packing_{bulk,path_scatter}_*.toml and report/bulk/; poisson: cases/large/poisson_study_*.toml and report/poisson/; all: default and large; fem: the FEniCSx reference in reference/fem_package/"
+    description: "default: cases/*.toml and report/; large: cases/large/*.toml and report/large/; bulk: cases/large/packing_{bulk,path_scatter}_*.toml and report/bulk/; poisson: cases/poisson/*.toml and report/poisson/; all: default and large; fem: the FEniCSx reference in reference/fem_package/"
   cases:
     type: array
     items: {type: string}
