@@ -51,37 +51,49 @@ def single_grain_line(exponents: pandas.DataFrame) -> str:
     return text
 
 
+def _largest_per_nu(group: pandas.DataFrame) -> pandas.DataFrame:
+    """The rows to quote of one law and boundary: the monodisperse packings where there are any (the study's
+    reference family), else every family; then at each nu the packing with the most grains that ran at it (the most
+    seeds where labels tie), in order of nu."""
+    mono = group[group.family.isin(("random_mono", "random_mono_periodic"))]
+    group = mono if not mono.empty else group
+    rows = group.sort_values(["grains", "seeds"]).drop_duplicates("nu", keep="last")
+    return rows.sort_values("nu")
+
+
+def _effect_text(row: pandas.Series, law: str, boundary: str) -> str:
+    column = f"Δn {law}"
+    error = row.get(f"± {column}", float("nan"))
+    pairs = int(row.get(f"pairs {law}", row.seeds))
+    text = (f"{law} {row[column]:+.4f}" + (f" ± {error:.4f}" if np.isfinite(error) else "")
+            + f" ({row.packing}, ν = {row.nu:g}, {pairs} seed{'s' if pairs > 1 else ''}, {boundary})")
+    grain = row.get(f"grain {column}", float("nan"))
+    return text + (f" against one grain's {grain:+.4f}" if np.isfinite(grain) else "")
+
+
 def assembly_line(effects: pandas.DataFrame) -> str:
-    """Per law and boundary, the seed-paired Delta n over 0.1-100 MPa of the random packing with the most grains, at
-    every nu it ran."""
+    """Per stress range, law and boundary, the seed-paired Delta n of the random packings at every nu they ran (at
+    each nu the packing with the most grains), beside one grain's Delta n on the same levels where known."""
     if effects.empty:
         return "Assemblies: no random packing has both Hertz and another law in these results."
     frame = effects[effects.family.str.startswith("random")].copy()
-    frame = frame[frame.range == _range(*RANGES_PA[0])]
-    if frame.empty:
-        return "Assemblies: no seed-paired law run over 0.1–100 MPa in these results."
     frame["grains"] = frame.packing.str.extract(r"_N(\d+)", expand=False).astype(float)
     frame["boundary"] = np.where(frame.packing.str.endswith("_periodic"), "periodic cell", "walls")
-    parts = []
-    for law in (POISSON_LAW, *ROUGH_LAWS):
-        column = f"Δn {law}"
-        if column not in frame:
-            continue
-        for boundary, group in frame.dropna(subset=[column]).groupby("boundary"):
-            # the monodisperse packings where there are any (the study's reference family), else every family;
-            # then the largest packing, at every nu it ran (the most seeds where labels tie)
-            mono = group[group.family.isin(("random_mono", "random_mono_periodic"))]
-            group = mono if not mono.empty else group
-            largest = group[group.grains == group.grains.max()].sort_values("seeds")
-            for _, row in largest.drop_duplicates("nu", keep="last").sort_values("nu").iterrows():
-                error = row.get(f"± {column}", float("nan"))
-                pairs = int(row.get(f"pairs {law}", row.seeds))
-                parts.append(f"{law} {row[column]:+.4f}" + (f" ± {error:.4f}" if np.isfinite(error) else "")
-                             + f" ({row.packing}, ν = {row.nu:g}, {pairs} seed{'s' if pairs > 1 else ''}, "
-                               f"{boundary})")
-    if not parts:
-        return "Assemblies: no seed-paired law run over 0.1–100 MPa in these results."
-    return "Assemblies, 0.1–100 MPa (seed-paired Δn ± its standard error): " + "; ".join(parts) + "."
+    ranges = []
+    for low, high in RANGES_PA:
+        of_range = frame[frame.range == _range(low, high)]
+        parts = []
+        for law in (POISSON_LAW, *ROUGH_LAWS):
+            column = f"Δn {law}"
+            if column not in of_range:
+                continue
+            for boundary, group in of_range.dropna(subset=[column]).groupby("boundary"):
+                parts.extend(_effect_text(row, law, boundary) for _, row in _largest_per_nu(group).iterrows())
+        if parts:
+            ranges.append(f"{_range(low, high)}: " + "; ".join(parts))
+    if not ranges:
+        return "Assemblies: no seed-paired law run over the paper's ranges in these results."
+    return "Assemblies (seed-paired Δn ± its standard error), " + "; ".join(ranges) + "."
 
 
 def fem_line(fem: pandas.DataFrame) -> str:

@@ -56,3 +56,21 @@ def test_assembly_line_gives_every_nu_of_the_largest_packing():
              "Δn tatara+lateral_extension": dn} for nu, dn in ((0.01, 0.004), (0.2, 0.011), (0.49, 0.0125))]
     line = report_summary.assembly_line(pandas.DataFrame(rows))
     assert line.index("ν = 0.01") < line.index("ν = 0.2") < line.index("ν = 0.49") and "+0.0125" in line
+
+
+def test_assembly_line_gives_both_ranges_each_nu_at_its_largest_packing_beside_one_grain():
+    """The Poisson-effect study: nu = 0.2 ran at N = 300 only, nu = 0.49 at N = 300 and 1000; both ranges."""
+    rows = [{"packing": packing, "family": "random_mono", "nu": nu, "range": range_label, "seeds": seeds,
+             "Δn tatara+lateral_extension": dn, "± Δn tatara+lateral_extension": 0.004,
+             "grain Δn tatara+lateral_extension": grain}
+            for range_label, grain_scale in (("0.1–100 MPa", 1.0), ("50–200 MPa", 2.0))
+            for packing, nu, seeds, dn, grain in (("random_mono_N300", 0.2, 24, 0.019, 0.0162),
+                                                  ("random_mono_N300", 0.49, 24, 0.027, 0.0275),
+                                                  ("random_mono_N1000", 0.49, 5, 0.021 * grain_scale, 0.0275))]
+    line = report_summary.assembly_line(pandas.DataFrame(rows))
+    low, high = line.index("0.1–100 MPa:"), line.index("50–200 MPa:")
+    assert low < high
+    assert "+0.0190 ± 0.0040 (random_mono_N300, ν = 0.2, 24 seeds, walls) against one grain's +0.0162" in line[:high]
+    assert "+0.0210 ± 0.0040 (random_mono_N1000, ν = 0.49, 5 seeds, walls)" in line[:high]
+    assert "+0.0420 ± 0.0040 (random_mono_N1000, ν = 0.49, 5 seeds, walls)" in line[high:]
+    assert "+0.0270" not in line  # nu = 0.49 at N = 300 is in the tables below, not on the first screen
