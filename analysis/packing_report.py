@@ -233,10 +233,9 @@ def build_packing_report(results, report_dir: Path) -> list[str]:
     if not spread.empty:
         sections += ["\n### Sample-to-sample spread of n across seeds\n",
                      "Random packings of the same N and law from different makeCloud seeds "
-                     "(cases/large/packing_seed_spread_*.toml): the spread of n between samples against the fit's "
-                     "own standard error, and the run time of one sample (the sidecars' wall time over both "
-                     "ranges, whatever else ran on the machine meanwhile). Differences between laws are paired by "
-                     "seed (same Hertz-prepared packing).\n",
+                     "(every case that sweeps `packing.seed`): the spread of n between samples against the fit's "
+                     "own standard error. Differences between laws are paired by seed (same Hertz-prepared "
+                     "packing).\n",
                      markdown_table(spread, "{:.4g}"),
                      *paragraph(pairing_discussion(effects, spread))]
     if not sizes.empty:
