@@ -41,7 +41,8 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from analysis.contact.lateral_extension import expansion_coefficient, expansion_function, onset_offset, onset_phased
+from analysis.contact.lateral_extension import (expansion_coefficient, expansion_function, onset_offset,
+                                                onset_overlap_gain, onset_phased)
 from analysis.contact.lateral_extension_table import extension_ratio, load_table
 
 DENSE_EIGEN_LIMIT = 1500  # grain DOFs up to which the condensed matrix is formed densely for its eigenvalues
@@ -171,7 +172,7 @@ def border_terms(lateral: LateralExtension, grain_pairs: np.ndarray, normals: np
     first, second = _same_grain_side_pairs(side_grain, n_mech)
     gain = np.ones(m_all)
     if phased is not None:  # rows j of phased contacts carry neither C nor H (class LateralExtension)
-        gain = np.where(np.asarray(phased, dtype=bool), 2.0, 1.0)
+        gain = onset_overlap_gain(phased)
         reached = gain[side_contact[first]] == 1.0
         first, second = first[reached], second[reached]
     j, k = side_contact[first], side_contact[second]

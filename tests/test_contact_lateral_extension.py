@@ -200,3 +200,14 @@ def test_offset_matrix_gives_the_offsets_of_chosen_contacts_for_any_forces():
         assert_allclose(matrix @ np.clip(scale * forces, 0, None), coupling.offsets(scale * forces)[rows], rtol=1e-12,
                         atol=1e-25)
     assert lat.LateralCoupling(body1, body2, normals, radius, deformable, E, NU, "fem").offset_matrix(rows) is None
+
+
+def test_onset_overlap_gain_is_the_derivative_of_the_law_overlap():
+    """d(u + L_seen)/du by central differences, away from the kink at u = L: 2 while L > u (phased), 1 beyond."""
+    offset = np.full(4, 1e-6)
+    overlap = np.array([2e-7, 8e-7, 1.3e-6, 4e-6])
+    h = 1e-10
+    law = lambda u: u + lat.onset_offset(offset, u, "phased")
+    numeric = (law(overlap + h) - law(overlap - h)) / (2 * h)
+    assert_allclose(lat.onset_overlap_gain(lat.onset_phased(offset, overlap, "phased")), numeric, rtol=1e-6)
+    np.testing.assert_array_equal(lat.onset_overlap_gain(lat.onset_phased(offset, overlap, "contact")), 1.0)

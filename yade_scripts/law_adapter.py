@@ -56,8 +56,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from yade import O
 
-from analysis.contact.lateral_extension import (LateralCoupling, fixed_point_error_bound, onset_offset, onset_phased,
-                                                proportional_loading_tangent)
+from analysis.contact.lateral_extension import (LateralCoupling, fixed_point_error_bound, onset_offset,
+                                                onset_overlap_gain, onset_phased, proportional_loading_tangent)
 from analysis.contact.law import ContactLaw, expanded_force_and_stiffness
 from analysis.contact.tangential import mindlin_shear_coefficient, tangential_stiffness
 
@@ -255,8 +255,7 @@ class LawAdapter:
         """d(law overlap)/d(geometric overlap) at fixed offsets: 2 where the phased onset holds the law overlap at 2u
         (:func:`analysis.contact.lateral_extension.onset_offset`), else 1; the contact's tangent dF/du is this times
         the pair law's."""
-        phased = onset_phased(law_overlap_m - overlap_m, overlap_m, self.law.lateral_extension_onset)
-        return np.where(phased, 2.0, 1.0)
+        return onset_overlap_gain(onset_phased(law_overlap_m - overlap_m, overlap_m, self.law.lateral_extension_onset))
 
     def self_consistent_forces(self, contacts: ContactArrays, law_overlap: np.ndarray, target: np.ndarray,
                                tangent: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:

@@ -107,6 +107,15 @@ def onset_phased(offset_m: ArrayLike, overlap_m: ArrayLike, onset: str = "contac
     return (overlap > 0) & (np.asarray(offset_m, dtype=float) >= overlap)
 
 
+PHASED_OVERLAP_GAIN = 2.0  # d(u + min(L, u))/du where the phased onset holds the law overlap at 2u
+
+
+def onset_overlap_gain(phased: ArrayLike) -> np.ndarray:
+    """d(law overlap)/d(geometric overlap) at fixed offsets [-]: 2 on the contacts :func:`onset_phased` marks (the
+    law sees 2u there), 1 elsewhere; a contact's tangent dF/du is this times the pair law's."""
+    return np.where(np.asarray(phased, dtype=bool), PHASED_OVERLAP_GAIN, 1.0)
+
+
 def grain_offsets(normals: ArrayLike, forces: ArrayLike, radius_m: float, young_pa: float,
                   poisson: float, source: str = "equation_6_1") -> np.ndarray:
     """L(j) = sum_{k != j} U(F_k) sin^2(theta_jk) / 2 [m] for the m contacts of one grain.
