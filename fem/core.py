@@ -27,9 +27,13 @@ PENALTY_FACTOR = 1.0e4
 # The penalty's kink at g = 0 is rounded over a width of this fraction of the peak penetration,
 # which keeps Newton from cycling between contact sets (see smoothed_positive_part).
 SMOOTHING_FRACTION = 0.1
-MATERIALS = ("neo_hookean", "hencky", "linear")
-MATERIAL = "neo_hookean"  # the study's; "hencky" and "linear" are the material-model candidates (docs/fem.md)
-HENCKY_SERIES_TERMS = 6  # odd powers Y, Y^3, ..., Y^11 of the artanh series of ln C (see hencky_energy)
+MATERIALS = ("neo_hookean", "hencky", "cauchy_log_strain", "linear")
+MATERIAL = "neo_hookean"  # the study's; the others are the material-model candidates (docs/fem.md)
+STRESS_MATERIALS = ("hencky", "cauchy_log_strain")  # given by their first Piola stress, not by an energy
+FORMULATIONS = ("displacement", "mixed")
+# "mixed": P2 displacements + P1 pressure (Taylor-Hood), neo-Hookean only: the volumetric-locking candidate
+FORMULATION = "displacement"
+HENCKY_SERIES_TERMS = 6  # odd powers Y, Y^3, ..., Y^11 of the artanh series of ln C_bar (hencky_deviatoric_strain)
 VOLUME_QUADRATURE_DEGREE = 4
 CONTACT_QUADRATURE_DEGREE = 6
 NEWTON_RELATIVE_TOLERANCE = 1.0e-8  # residual norm / plate force scale (Hertz force at delta)
@@ -64,44 +68,109 @@ def linear_elastic_energy(deformation_gradient, shear_pa: float, poisson: float)
     return shear_pa * ufl.inner(strain, strain) + 0.5 * lam * ufl.tr(strain) ** 2
 
 
-def hencky_energy(deformation_gradient, shear_pa: float, poisson: float):
-    """Hencky's logarithmic-strain energy psi = G H:H + lambda/2 (tr H)^2, H = (1/2) ln C, C = F^T F [J/m^3].
+def hencky_deviatoric_strain(deformation_gradient):
+    """dev H = (1/2) ln C_bar, the deviatoric part of Hencky's strain H = (1/2) ln C, C_bar = J^(-2/3) F^T F.
 
-    Why: Abaqus' linear elasticity under NLGEOM (the paper's material) is hypoelastic, sigma's Jaumann rate =
-    C : D; integrated along a path whose principal axes do not turn it gives the stress C : ln V, Hencky's law
-    (e.g. Xiao, Bruhns & Meyers 1997, Acta Mech. 124, 89-105, on the log rate; Bonet & Wood 2008, sec. 6.6, the
-    Hencky material). UFL has no matrix logarithm, so ln C = 2 artanh(Y) = 2 sum_k Y^(2k+1) / (2k+1) with
-    Y = (C - I)(C + I)^-1 (a function of C, hence symmetric and commuting with C); a principal stretch^2 c gives
-    y = (c - 1)/(c + 1), |y| < 0.25 for c in [0.6, 1.67] (strains to ~25 %), where HENCKY_SERIES_TERMS = 6 odd
-    powers leave a relative error below 1e-8 of ln c. At small strain psi is Hooke's energy, as neo-Hookean."""
+    UFL has no matrix logarithm, so ln C_bar = 2 artanh(Y) = 2 sum_k Y^(2k+1)/(2k+1), Y = (C_bar - I)(C_bar + I)^-1
+    (a function of C_bar: symmetric, commuting with C). The isochoric C_bar keeps the eigenvalues near 1: a principal
+    stretch of 0.8 with the lateral 1.1 of nu ~ 0.5 gives |y| = 0.21, where HENCKY_SERIES_TERMS = 6 odd powers
+    leave a relative error below 1e-8. The volumetric part, tr H = ln J, is exact (see hencky_stress)."""
     import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
 
-    lam = lame_lambda(shear_pa, poisson)
-    dimension = deformation_gradient.ufl_shape[0]
-    identity = ufl.Identity(dimension)
-    cauchy_green = deformation_gradient.T * deformation_gradient
-    ratio = (cauchy_green - identity) * ufl.inv(cauchy_green + identity)
+    identity = ufl.Identity(deformation_gradient.ufl_shape[0])
+    jacobian = ufl.det(deformation_gradient)
+    isochoric = jacobian ** (-2.0 / 3.0) * deformation_gradient.T * deformation_gradient
+    ratio = (isochoric - identity) * ufl.inv(isochoric + identity)
     square = ratio * ratio
     power, series = ratio, ratio
     for term in range(1, HENCKY_SERIES_TERMS):
         power = power * square
         series = series + power / (2.0 * term + 1.0)
-    hencky = series  # H = (1/2) ln C = artanh(Y)
-    return shear_pa * ufl.inner(hencky, hencky) + 0.5 * lam * ufl.tr(hencky) ** 2
+    return series
+
+
+def hencky_stress(deformation_gradient, shear_pa: float, poisson: float):
+    """T = 2G dev H + K ln J I (= 2G H + lambda tr H I), K = lambda + 2G/3 [Pa]: Hooke's law on Hencky's strain
+    H = (1/2) ln C in the material frame (T = R^T tau R, tau the Kirchhoff stress of the Hencky material; the
+    Cauchy stress of the Abaqus material below). It commutes with C, which the two first Piola stresses use."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    bulk = lame_lambda(shear_pa, poisson) + 2.0 * shear_pa / 3.0
+    identity = ufl.Identity(deformation_gradient.ufl_shape[0])
+    return (2.0 * shear_pa * hencky_deviatoric_strain(deformation_gradient)
+            + bulk * ufl.ln(ufl.det(deformation_gradient)) * identity)
+
+
+def hencky_first_piola(deformation_gradient, shear_pa: float, poisson: float):
+    """P = F^-T T [Pa]: the Hencky hyperelastic material, psi = G H:H + lambda/2 (tr H)^2, Kirchhoff stress
+    tau = 2G ln V + lambda ln J I (Bonet & Wood 2008, sec. 6.6; Xiao, Bruhns & Meyers 1997, Acta Mech. 124,
+    89-105, on the log rate). P = dpsi/dF because T commutes with C: S = C^-1 T, P = F S = F^-T T.
+
+    Why the stress and not the energy: the Jacobian is then one UFL derivative of P, which FFCx compiles in ~20 s,
+    where the energy's second derivative had not compiled after 12 CPU-minutes."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    return ufl.inv(deformation_gradient).T * hencky_stress(deformation_gradient, shear_pa, poisson)
+
+
+def cauchy_log_strain_first_piola(deformation_gradient, shear_pa: float, poisson: float):
+    """P = J F^-T T [Pa]: Cauchy stress sigma = 2G ln V + lambda ln J I, Hooke's law between the true (Cauchy)
+    stress and the logarithmic strain ln V. This is Abaqus' linear elasticity under NLGEOM: its solid elements take
+    the Cauchy stress as the measure for every non-hyperelastic material and integrate the Jaumann rate with the
+    rate of deformation (Abaqus Theory Manual 6.6, sec. 3.2, "Solid elements": finite-strain formulation), which
+    along a path whose principal axes do not turn integrates to sigma = D : ln V. It is Hencky's law with the
+    Cauchy stress in place of the Kirchhoff stress tau = J sigma; the two part at the order of ln J, most at
+    nu = 0.01 and least at nu = 0.49. Not hyperelastic: its tangent is not symmetric."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    return ufl.det(deformation_gradient) * hencky_first_piola(deformation_gradient, shear_pa, poisson)
+
+
+def neo_hookean_mixed_energy(deformation_gradient, pressure, shear_pa: float, poisson: float):
+    """psi(F, p) = G/2 (I1 - 3) - G ln J + p ln J - p^2/(2 lambda) [J/m^3]: the neo-Hookean material with an
+    independent pressure field p (perturbed Lagrangian; stationarity in p gives p = lambda ln J and the
+    displacement energy back). With P2 displacements and P1 pressures (Taylor-Hood) it does not lock as
+    lambda/G -> infinity (Brezzi & Fortin 1991; Bonet & Wood 2008, sec. 8.6, the mixed two-field principle)."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    jacobian = ufl.det(deformation_gradient)
+    first_invariant = ufl.tr(deformation_gradient.T * deformation_gradient)
+    return (0.5 * shear_pa * (first_invariant - 3.0) - shear_pa * ufl.ln(jacobian)
+            + pressure * ufl.ln(jacobian) - 0.5 * pressure ** 2 / lame_lambda(shear_pa, poisson))
 
 
 def strain_energy(deformation_gradient, shear_pa: float, poisson: float):
-    """The material of the runs: MATERIAL = "neo_hookean" (default), "hencky" or "linear" (candidates)."""
+    """The energy of the hyperelastic materials given by one: MATERIAL = "neo_hookean" (default) or "linear"."""
     if MATERIAL == "linear":
         return linear_elastic_energy(deformation_gradient, shear_pa, poisson)
-    if MATERIAL == "hencky":
-        return hencky_energy(deformation_gradient, shear_pa, poisson)
+    if MATERIAL != "neo_hookean":
+        raise ValueError(f"material {MATERIAL!r} is given by its stress (first_piola_stress), not an energy")
     return neo_hookean_energy(deformation_gradient, shear_pa, poisson)
 
 
+def first_piola_stress(deformation_gradient, shear_pa: float, poisson: float):
+    """P of the materials given by their stress: MATERIAL = "hencky" or "cauchy_log_strain"."""
+    if MATERIAL == "hencky":
+        return hencky_first_piola(deformation_gradient, shear_pa, poisson)
+    if MATERIAL == "cauchy_log_strain":
+        return cauchy_log_strain_first_piola(deformation_gradient, shear_pa, poisson)
+    raise ValueError(f"material {MATERIAL!r} is given by its energy (strain_energy)")
+
+
+def elastic_residual(displacement, test_function, dx, shear_pa: float, poisson: float):
+    """The grain's internal virtual work, int P : grad v dX, for the run's MATERIAL (UFL form): the energy's
+    derivative for the hyperelastic ones, P written out for the stress materials."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    deformation = ufl.Identity(3) + ufl.grad(displacement)
+    if MATERIAL in STRESS_MATERIALS:
+        return ufl.inner(first_piola_stress(deformation, shear_pa, poisson), ufl.grad(test_function)) * dx
+    return ufl.derivative(strain_energy(deformation, shear_pa, poisson) * dx, displacement, test_function)
+
+
 def material_label() -> str:
-    """The ``law`` label of FEM rows: fem_<material> (the study's: fem_neo_hookean)."""
-    return f"fem_{MATERIAL}"
+    """The ``law`` label of FEM rows: fem_<material>[_mixed] (the study's: fem_neo_hookean)."""
+    return f"fem_{MATERIAL}" + ("_mixed" if FORMULATION == "mixed" else "")
 
 
 def positive_part(value):

@@ -123,15 +123,24 @@ class OctantModel:
         self.spec = spec
         msh, facet_tags = fmesh.octant(spec)
         self.msh = msh
-        V = dfem.VectorFunctionSpace(msh, ("CG", 2))
-        self.u = u = dfem.Function(V)
+        mixed = core.FORMULATION == "mixed"
+        if mixed and core.MATERIAL != "neo_hookean":
+            raise ValueError(f"the mixed formulation is written for neo_hookean, not {core.MATERIAL!r}")
+        displacement_element = ufl.VectorElement("Lagrange", msh.ufl_cell(), 2)
+        element = (ufl.MixedElement([displacement_element, ufl.FiniteElement("Lagrange", msh.ufl_cell(), 1)])
+                   if mixed else displacement_element)
+        V = dfem.FunctionSpace(msh, element)
+        displacement_space = V.sub(0) if mixed else V
+        self.u = state = dfem.Function(V)  # the displacement, or (displacement, pressure)
+        test = ufl.TestFunction(V)
+        u, v = (ufl.split(state)[0], ufl.split(test)[0]) if mixed else (state, test)
         fdim = msh.topology.dim - 1
         bcs = []
         for component, tag in enumerate((fmesh.PLANE_X0, fmesh.PLANE_Y0, fmesh.PLANE_Z0)):
-            dofs = dfem.locate_dofs_topological(V.sub(component), fdim, facet_tags.find(tag))
-            bcs.append(dfem.dirichletbc(PETSc.ScalarType(0.0), dofs, V.sub(component)))
+            subspace = displacement_space.sub(component)
+            dofs = dfem.locate_dofs_topological(subspace, fdim, facet_tags.find(tag))
+            bcs.append(dfem.dirichletbc(PETSc.ScalarType(0.0), dofs, subspace))
         x = ufl.SpatialCoordinate(msh)
-        deformation = ufl.Identity(3) + ufl.grad(u)
         dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": core.VOLUME_QUADRATURE_DEGREE})
         ds = ufl.Measure("ds", domain=msh, subdomain_data=facet_tags,
                          metadata={"quadrature_degree": core.CONTACT_QUADRATURE_DEGREE})(fmesh.SPHERE)
@@ -141,18 +150,25 @@ class OctantModel:
         self.poisson = poisson
         self.width = dfem.Constant(msh, PETSc.ScalarType(1e-12 * radius_m))
         overlaps = [x[i] + u[i] - self.plate for i in range(3)]
-        energy = core.strain_energy(deformation, shear_pa, poisson) * dx + sum(
-            penalty * core.smoothed_penalty_energy(g, self.width) * ds for g in overlaps)
-        residual = ufl.derivative(energy, u, ufl.TestFunction(V))
-        jacobian = ufl.derivative(residual, u, ufl.TrialFunction(V))
-        self.solver = core.NewtonSolver(residual, jacobian, u, bcs, energy if core.ENERGY_LINE_SEARCH else None)
+        contact_energy = sum(penalty * core.smoothed_penalty_energy(g, self.width) * ds for g in overlaps)
+        if mixed:
+            deformation = ufl.Identity(3) + ufl.grad(u)
+            energy = core.neo_hookean_mixed_energy(deformation, ufl.split(state)[1], shear_pa, poisson) * dx
+            residual = ufl.derivative(energy + contact_energy, state, test)
+        else:
+            energy = None
+            residual = (core.elastic_residual(state, test, dx, shear_pa, poisson)
+                        + ufl.derivative(contact_energy, state, test))
+        jacobian = ufl.derivative(residual, state, ufl.TrialFunction(V))
+        line_search_energy = energy + contact_energy if core.ENERGY_LINE_SEARCH and energy is not None else None
+        self.solver = core.NewtonSolver(residual, jacobian, state, bcs, line_search_energy)
         self.force_forms = [dfem.form(penalty * core.smoothed_positive_part(g, self.width) * ds) for g in overlaps]
         # Tangent: R(u, delta) = 0 -> J du/ddelta = -dR/ddelta, with dg_i/ddelta = 1 at fixed u.
-        v = ufl.TestFunction(V)
         slopes = [core.smoothed_positive_part_slope(g, self.width) for g in overlaps]
         self.tangent_rhs = -sum(penalty * slopes[i] * v[i] * ds for i in range(3))
         self.du_ddelta = dfem.Function(V)
-        self.force_slope_forms = [dfem.form(penalty * slopes[i] * (self.du_ddelta[i] + 1.0) * ds) for i in range(3)]
+        du_ddelta = ufl.split(self.du_ddelta)[0] if mixed else self.du_ddelta
+        self.force_slope_forms = [dfem.form(penalty * slopes[i] * (du_ddelta[i] + 1.0) * ds) for i in range(3)]
         self.dofs = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
         self.cells = msh.topology.index_map(3).size_local
         self._approach = 0.0

@@ -1,7 +1,8 @@
 """Command line of the FEM single-grain references.
 
     /usr/bin/python3 -m fem.run --study                 # six nu, both ranges -> reference/fem_package/
-    /usr/bin/python3 -m fem.run --case cases/X.toml [--nu 0.2] [--levels 5] [--material hencky] [--out DIR]
+    /usr/bin/python3 -m fem.run --case cases/X.toml [--nu 0.2] [--levels 5] [--material hencky] [--formulation mixed]
+                                                        [--penalty-factor 1e5] [--out DIR]
     /usr/bin/python3 -m fem.run --uniaxial [--nu 0.2 ...] [--out DIR]   # F, U(R) vs strain 0-5 %
 
 Run it single-threaded and niced: OMP_NUM_THREADS=1 nice -n 10 /usr/bin/python3 -m fem.run ...
@@ -32,7 +33,10 @@ PUBLISHED_EXPONENTS = {(0, 0.01): 0.3488, (0, 0.49): 0.3650, (1, 0.01): 0.3999, 
 
 
 def fem_settings(elements_per_contact_radius: float, probe_approach: float) -> dict:
-    return {"material_model": core.material_label(), "element": "P2 Lagrange tetrahedra, curved (order-2) geometry",
+    element = "P2 Lagrange tetrahedra, curved (order-2) geometry"
+    if core.FORMULATION == "mixed":
+        element += ", P1 pressure (Taylor-Hood, perturbed Lagrangian)"
+    return {"material_model": core.material_label(), "element": element, "formulation": core.FORMULATION,
             "model": "octant, three symmetry planes, three rigid frictionless penalty plates",
             "elements_per_contact_radius": elements_per_contact_radius,
             "contact_zone_factor": fmesh.CONTACT_ZONE_FACTOR, "far_size_fraction": fmesh.FAR_SIZE_FRACTION,
@@ -69,7 +73,7 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
             try:
                 level = isotropic.run_level(radius, shear, nu, target, approach_guess_m=guess,
                                             elements_per_contact_radius=elements_per_contact_radius,
-                                            probe_approach=probe_approach)
+                                            probe_approach=probe_approach, penalty_factor=core.PENALTY_FACTOR)
             except RuntimeError as error:  # recorded in the sidecar; the fit uses the levels that converged
                 failures.append({"range_index": range_index, "level_index": level_index, "sigma_target_pa": target,
                                  "error": str(error)})
@@ -129,11 +133,19 @@ def main(argv=None) -> int:
     parser.add_argument("--probe-approach", type=float, default=0.0,
                         help="0: exact tangent K0 (default); h > 0: secant of delta(1 -+ h)")
     parser.add_argument("--material", choices=core.MATERIALS, default=core.MATERIAL,
-                        help="grain material (default: the study's neo_hookean; hencky and linear are candidates)")
+                        help="grain material (default: the study's neo_hookean; the others are candidates)")
+    parser.add_argument("--formulation", choices=core.FORMULATIONS, default=core.FORMULATION,
+                        help="displacement (default) or mixed: P2 displacement + P1 pressure, neo_hookean only")
+    parser.add_argument("--penalty-factor", type=float, default=core.PENALTY_FACTOR,
+                        help=f"contact penalty k = factor * E / h_contact (default {core.PENALTY_FACTOR:g})")
     parser.add_argument("--out", type=Path, help="output directory (default: reference/fem_package/ for --study "
                                                  "and --uniaxial, else the case's outputs.directory)")
     args = parser.parse_args(argv)
     core.MATERIAL = args.material
+    core.FORMULATION = args.formulation
+    core.PENALTY_FACTOR = args.penalty_factor
+    if args.formulation == "mixed" and args.material != "neo_hookean":
+        parser.error("--formulation mixed is written for --material neo_hookean only")
     if args.out:
         allow_root(args.out)  # an output folder named on the command line
     if args.uniaxial:
