@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import fem  # noqa: F401  (sets the form cache directory)
 
 SPHERE, PLANE_X0, PLANE_Y0, PLANE_Z0 = 1, 2, 3, 4
+INNER, SLAB_FACES = 1, 4  # the quarter-annulus slab of the locking check (quarter_annulus_slab)
 _GMSH_READY = False
 
 # Defaults (documented in docs/fem.md): elements per contact radius at the contact, the zone
@@ -139,4 +140,47 @@ def octant(spec: MeshSpec):
     _size_field(gmsh, poles, spec, 3)
     gmsh.option.setNumber("Mesh.Algorithm", 6)
     gmsh.option.setNumber("Mesh.Algorithm3D", 1)
+    return _to_dolfinx(gmsh, 3)
+
+
+def quarter_annulus_slab(inner_radius_m: float, outer_radius_m: float, thickness_m: float, radial_cells: int,
+                         angular_cells: int, hexahedra: bool):
+    """A quarter annulus a <= r <= b, x, y >= 0, extruded by one layer of cells to z = t, structured
+    (transfinite): hexahedra (recombined) or tetrahedra, second-order (curved) geometry. The plane-strain
+    Lame cylinder of :mod:`fem.locking_check`. Facet tags: INNER = 1 (r = a), PLANE_X0, PLANE_Y0 (as the
+    sphere meshes), SLAB_FACES = 4 (z = 0 and z = t)."""
+    gmsh = _initialise("quarter_annulus")
+    geo = gmsh.model.geo
+    centre = geo.addPoint(0, 0, 0)
+    corners = [geo.addPoint(inner_radius_m, 0, 0), geo.addPoint(outer_radius_m, 0, 0),
+               geo.addPoint(0, outer_radius_m, 0), geo.addPoint(0, inner_radius_m, 0)]
+    bottom = geo.addLine(corners[0], corners[1])
+    outer = geo.addCircleArc(corners[1], centre, corners[2])
+    side = geo.addLine(corners[2], corners[3])
+    inner = geo.addCircleArc(corners[3], centre, corners[0])
+    surface = geo.addPlaneSurface([geo.addCurveLoop([bottom, outer, side, inner])])
+    for line in (bottom, side):
+        geo.mesh.setTransfiniteCurve(line, radial_cells + 1)
+    for arc in (outer, inner):
+        geo.mesh.setTransfiniteCurve(arc, angular_cells + 1)
+    geo.mesh.setTransfiniteSurface(surface)
+    if hexahedra:
+        geo.mesh.setRecombine(2, surface)
+    extruded = geo.extrude([(2, surface)], 0, 0, thickness_m, numElements=[1], recombine=hexahedra)
+    geo.synchronize()
+    gmsh.model.addPhysicalGroup(3, [tag for dim, tag in extruded if dim == 3], 1)
+    groups = {INNER: [], PLANE_X0: [], PLANE_Y0: [], SLAB_FACES: []}
+    tolerance = 1e-9 * outer_radius_m
+    for dim, tag in gmsh.model.getEntities(2):
+        x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(dim, tag)
+        if abs(z1 - z0) < tolerance:
+            groups[SLAB_FACES].append(tag)
+        elif abs(x0) < tolerance and abs(x1) < tolerance:
+            groups[PLANE_X0].append(tag)
+        elif abs(y0) < tolerance and abs(y1) < tolerance:
+            groups[PLANE_Y0].append(tag)
+        elif max(x1, y1) < inner_radius_m + tolerance:
+            groups[INNER].append(tag)
+    for group, tags in groups.items():
+        gmsh.model.addPhysicalGroup(2, tags, group)
     return _to_dolfinx(gmsh, 3)
