@@ -39,7 +39,8 @@ CANDIDATES = {"hencky": ["--material", "hencky"],
               "penalty_x10": ["--penalty-factor", "1e5"]}
 STUDY = "neo_hookean (study)"
 COLUMNS = ["candidate", "poisson_ratio", "range_index", "sigma_min_pa", "sigma_max_pa", "n_levels",
-           "exponent_curve", "exponent_tangent", "published_fem_exponent", "curve_minus_published",
+           "exponent_curve", "exponent_tangent", "exponent_curve_stderr", "published_fem_exponent",
+           "curve_minus_published",
            "curve_minus_study", "wall_seconds"]
 
 
@@ -71,7 +72,7 @@ def table() -> list[dict]:
             if row["poisson_ratio"] not in NUS:
                 continue
             published = row["published_fem_exponent"]
-            rows.append({"candidate": name, **{k: row[k] for k in COLUMNS[1:8]},
+            rows.append({"candidate": name, **{k: row[k] for k in COLUMNS[1:10]},
                          "curve_minus_published": "" if published == "" else row["exponent_curve"] - published,
                          "curve_minus_study": row["exponent_curve"] - study[key]["exponent_curve"],
                          "wall_seconds": run_seconds(directory, row["poisson_ratio"])})

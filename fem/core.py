@@ -157,15 +157,19 @@ def first_piola_stress(deformation_gradient, shear_pa: float, poisson: float):
     raise ValueError(f"material {MATERIAL!r} is given by its energy (strain_energy)")
 
 
-def elastic_residual(displacement, test_function, dx, shear_pa: float, poisson: float):
-    """The grain's internal virtual work, int P : grad v dX, for the run's MATERIAL (UFL form): the energy's
-    derivative for the hyperelastic ones, P written out for the stress materials."""
+def elastic_residual(displacement, test_function, deformation_gradient, weight, dx, shear_pa: float, poisson: float):
+    """The grain's internal virtual work, int P : dF[v] weight dX, for the run's MATERIAL (UFL form).
+
+    ``deformation_gradient`` is F as a UFL expression of ``displacement`` (I + grad u in 3D; with the hoop
+    stretch 1 + u_r/r in the axisymmetric model), ``weight`` the measure's factor (1, or 2 pi r). The hyperelastic
+    materials take the derivative of their energy; the stress materials P : dF[v], dF[v] = d/du F in direction v."""
     import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
 
-    deformation = ufl.Identity(3) + ufl.grad(displacement)
     if MATERIAL in STRESS_MATERIALS:
-        return ufl.inner(first_piola_stress(deformation, shear_pa, poisson), ufl.grad(test_function)) * dx
-    return ufl.derivative(strain_energy(deformation, shear_pa, poisson) * dx, displacement, test_function)
+        variation = ufl.derivative(deformation_gradient, displacement, test_function)
+        return ufl.inner(first_piola_stress(deformation_gradient, shear_pa, poisson), variation) * weight * dx
+    energy = strain_energy(deformation_gradient, shear_pa, poisson) * weight * dx
+    return ufl.derivative(energy, displacement, test_function)
 
 
 def material_label() -> str:

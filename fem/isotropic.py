@@ -157,8 +157,8 @@ class OctantModel:
             residual = ufl.derivative(energy + contact_energy, state, test)
         else:
             energy = None
-            residual = (core.elastic_residual(state, test, dx, shear_pa, poisson)
-                        + ufl.derivative(contact_energy, state, test))
+            residual = (core.elastic_residual(state, test, ufl.Identity(3) + ufl.grad(state), 1.0, dx, shear_pa,
+                                              poisson) + ufl.derivative(contact_energy, state, test))
         jacobian = ufl.derivative(residual, state, ufl.TrialFunction(V))
         line_search_energy = energy + contact_energy if core.ENERGY_LINE_SEARCH and energy is not None else None
         self.solver = core.NewtonSolver(residual, jacobian, state, bcs, line_search_energy)

@@ -85,11 +85,15 @@ def run_uniaxial(radius_m: float, shear_pa: float, poisson: float, strains=DEFAU
     penalty_constant = dfem.Constant(msh, PETSc.ScalarType(penalty))
     width = dfem.Constant(msh, PETSc.ScalarType(1e-12 * radius_m))
     gap = x[1] + u[1] - plate
-    energy = (core.neo_hookean_energy(deformation, shear_pa, poisson) * 2.0 * math.pi * r * dx
-              + penalty_constant * core.smoothed_penalty_energy(gap, width) * 2.0 * math.pi * r * ds)
-    residual = ufl.derivative(energy, u, ufl.TestFunction(V))
+    contact_energy = penalty_constant * core.smoothed_penalty_energy(gap, width) * 2.0 * math.pi * r * ds
+    test = ufl.TestFunction(V)
+    residual = (core.elastic_residual(u, test, deformation, 2.0 * math.pi * r, dx, shear_pa, poisson)
+                + ufl.derivative(contact_energy, u, test))
     jacobian = ufl.derivative(residual, u, ufl.TrialFunction(V))
-    solver = core.NewtonSolver(residual, jacobian, u, bcs, energy if core.ENERGY_LINE_SEARCH else None)
+    line_search_energy = None
+    if core.ENERGY_LINE_SEARCH and core.MATERIAL not in core.STRESS_MATERIALS:
+        line_search_energy = core.strain_energy(deformation, shear_pa, poisson) * 2.0 * math.pi * r * dx + contact_energy
+    solver = core.NewtonSolver(residual, jacobian, u, bcs, line_search_energy)
     force_form = dfem.form(penalty_constant * core.smoothed_positive_part(gap, width) * 2.0 * math.pi * r * ds)
     equator = core.nearest_node(V, [radius_m, 0.0])
 
@@ -285,7 +289,7 @@ def write_study(out_dir, poissons=STUDY_POISSON, strains=DEFAULT_STRAINS) -> Non
     write_rows_atomic(out_dir / "fem_uniaxial.csv", rows, UNIAXIAL_COLUMNS)
     write_rows_atomic(out_dir / "fem_lateral_extension_check.csv", checks, U_CHECK_COLUMNS)
     write_json_atomic(out_dir / "fem_uniaxial.json", {
-        "what": "axisymmetric uniaxial compression, neo-Hookean P2, penalty plate; U(R) checks",
+        "what": "axisymmetric uniaxial compression, P2, penalty plate; U(R) checks", "material_model": core.material_label(),
         "shear_modulus_pa": shear, "radius_m": radius, "strains": list(strains), "meshes": meshes,
         "penalty_factor": core.PENALTY_FACTOR, "newton_relative_tolerance": core.NEWTON_RELATIVE_TOLERANCE,
         "versions": core.versions(), "git": run_provenance(git_commit()), "wall_seconds": time.perf_counter() - start})
