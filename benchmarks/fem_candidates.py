@@ -6,7 +6,12 @@ Poisson-effect study, reproduced", part 1; docs/fem.md, "Candidates"): each reru
 * ``hencky``: Hencky's hyperelastic log-strain material (Kirchhoff stress = D : ln V);
 * ``cauchy_log_strain``: Abaqus' linear elasticity under NLGEOM (Cauchy stress = D : ln V, hypoelastic);
 * ``mixed``: neo-Hookean with a P1 pressure field (Taylor-Hood), against volumetric locking;
-* ``penalty_x10``: the contact penalty ten times stiffer, toward the hard (direct) contact Abaqus enforces.
+* ``penalty_div10``: the contact penalty ten times softer. The penalty's error in K0 goes as 1/k, so the study's
+  distance from the hard (direct) contact Abaqus enforces is a ninth of this candidate's change. Ten times
+  stiffer was tried first: Newton then stalls at the residual floor (1.9e-9 N against a 1.4e-9 N tolerance at
+  0.14 MPa) or fails from rest, so levels go missing;
+* ``cauchy_log_strain_far_half``: the Abaqus material with the far-field elements halved (R/10), 50-200 MPa only:
+  the paper's octant (15 484 bricks) is far finer away from the contacts than the study's R/5.
 
     /usr/bin/python3 -m benchmarks.fem_candidates --run [--jobs 2] [NAME ...]  # ~15-35 min per candidate and nu
     /usr/bin/python3 -m benchmarks.fem_candidates                           # table only, from the runs' files
@@ -36,7 +41,9 @@ NUS = (0.01, 0.49)
 CANDIDATES = {"hencky": ["--material", "hencky"],
               "cauchy_log_strain": ["--material", "cauchy_log_strain"],
               "mixed": ["--formulation", "mixed"],
-              "penalty_x10": ["--penalty-factor", "1e5"]}
+              "penalty_div10": ["--penalty-factor", "1e3"],
+              "cauchy_log_strain_far_half": ["--material", "cauchy_log_strain", "--far-size-fraction", "0.1",
+                                             "--range", "1"]}
 STUDY = "neo_hookean (study)"
 COLUMNS = ["candidate", "poisson_ratio", "range_index", "sigma_min_pa", "sigma_max_pa", "n_levels",
            "exponent_curve", "exponent_tangent", "exponent_curve_stderr", "published_fem_exponent",

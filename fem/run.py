@@ -2,7 +2,8 @@
 
     /usr/bin/python3 -m fem.run --study                 # six nu, both ranges -> reference/fem_package/
     /usr/bin/python3 -m fem.run --case cases/X.toml [--nu 0.2] [--levels 5] [--material hencky] [--formulation mixed]
-                                                        [--penalty-factor 1e5] [--out DIR]
+                                                        [--penalty-factor 1e3] [--far-size-fraction 0.1]
+                                                        [--range 1] [--out DIR]
     /usr/bin/python3 -m fem.run --uniaxial [--nu 0.2 ...] [--out DIR]   # F, U(R) vs strain 0-5 %
 
 Run it single-threaded and niced: OMP_NUM_THREADS=1 nice -n 10 /usr/bin/python3 -m fem.run ...
@@ -51,7 +52,8 @@ def fem_settings(elements_per_contact_radius: float, probe_approach: float) -> d
 
 
 def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh.ELEMENTS_PER_CONTACT_RADIUS,
-                  probe_approach: float = 0.0, levels_override: int | None = None, log=print) -> Path:
+                  probe_approach: float = 0.0, levels_override: int | None = None, only_ranges=None,
+                  log=print) -> Path:
     """Every level of every range of one Run; writes <out>/<run_id>.csv and .json, returns the CSV path."""
     start = time.perf_counter()
     config = copy.deepcopy(run.config)  # the sidecar's case: the level count as run
@@ -66,6 +68,8 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
     young = run.young_modulus_pa
     rows, meshes, fits, failures = [], [], [], []
     for range_index, stress_range in enumerate(ranges):
+        if only_ranges is not None and range_index not in only_ranges:
+            continue
         guess = None
         range_rows = []
         levels = stress_range.levels_pa()
@@ -73,7 +77,8 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
             try:
                 level = isotropic.run_level(radius, shear, nu, target, approach_guess_m=guess,
                                             elements_per_contact_radius=elements_per_contact_radius,
-                                            probe_approach=probe_approach, penalty_factor=core.PENALTY_FACTOR)
+                                            probe_approach=probe_approach, penalty_factor=core.PENALTY_FACTOR,
+                                            far_size_fraction=fmesh.FAR_SIZE_FRACTION)
             except RuntimeError as error:  # recorded in the sidecar; the fit uses the levels that converged
                 failures.append({"range_index": range_index, "level_index": level_index, "sigma_target_pa": target,
                                  "error": str(error)})
@@ -138,12 +143,17 @@ def main(argv=None) -> int:
                         help="displacement (default) or mixed: P2 displacement + P1 pressure, neo_hookean only")
     parser.add_argument("--penalty-factor", type=float, default=core.PENALTY_FACTOR,
                         help=f"contact penalty k = factor * E / h_contact (default {core.PENALTY_FACTOR:g})")
+    parser.add_argument("--far-size-fraction", type=float, default=fmesh.FAR_SIZE_FRACTION,
+                        help=f"element size far from the contacts / R (default {fmesh.FAR_SIZE_FRACTION:g})")
+    parser.add_argument("--range", type=int, action="append", dest="ranges",
+                        help="only these stress ranges of the case, by index (repeatable; default: all)")
     parser.add_argument("--out", type=Path, help="output directory (default: reference/fem_package/ for --study "
                                                  "and --uniaxial, else the case's outputs.directory)")
     args = parser.parse_args(argv)
     core.MATERIAL = args.material
     core.FORMULATION = args.formulation
     core.PENALTY_FACTOR = args.penalty_factor
+    fmesh.FAR_SIZE_FRACTION = args.far_size_fraction
     if args.formulation == "mixed" and args.material != "neo_hookean":
         parser.error("--formulation mixed is written for --material neo_hookean only")
     if args.out:
@@ -161,7 +171,7 @@ def main(argv=None) -> int:
             continue
         out = args.out or (PACKAGE_FEM_DIR if args.study else fem.REPOSITORY_ROOT / run.outputs.directory)
         path = run_isotropic(run, out, args.elements_per_contact_radius, args.probe_approach, args.levels,
-                             log=lambda text: print(text, flush=True))
+                             args.ranges, log=lambda text: print(text, flush=True))
         print(f"wrote {path}", flush=True)
     return 0
 
