@@ -47,14 +47,21 @@ def lame_lambda(shear_pa: float, poisson: float) -> float:
     return 2.0 * shear_pa * poisson / (1.0 - 2.0 * poisson)
 
 
+def neo_hookean_shear_energy(deformation_gradient, shear_pa: float):
+    """G/2 (I1 - 3) - G ln J [J/m^3]: the neo-Hookean energy without its volumetric term lambda/2 (ln J)^2,
+    shared by the displacement (neo_hookean_energy) and mixed (neo_hookean_mixed_energy) forms."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    first_invariant = ufl.tr(deformation_gradient.T * deformation_gradient)
+    return 0.5 * shear_pa * (first_invariant - 3.0) - shear_pa * ufl.ln(ufl.det(deformation_gradient))
+
+
 def neo_hookean_energy(deformation_gradient, shear_pa: float, poisson: float):
     import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
 
-    lam = lame_lambda(shear_pa, poisson)
-    jacobian = ufl.det(deformation_gradient)
-    first_invariant = ufl.tr(deformation_gradient.T * deformation_gradient)
-    return (0.5 * shear_pa * (first_invariant - 3.0) - shear_pa * ufl.ln(jacobian)
-            + 0.5 * lam * ufl.ln(jacobian) ** 2)
+    log_volume = ufl.ln(ufl.det(deformation_gradient))
+    return (neo_hookean_shear_energy(deformation_gradient, shear_pa)
+            + 0.5 * lame_lambda(shear_pa, poisson) * log_volume ** 2)
 
 
 def linear_elastic_energy(deformation_gradient, shear_pa: float, poisson: float):
@@ -133,10 +140,9 @@ def neo_hookean_mixed_energy(deformation_gradient, pressure, shear_pa: float, po
     lambda/G -> infinity (Brezzi & Fortin 1991; Bonet & Wood 2008, sec. 8.6, the mixed two-field principle)."""
     import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
 
-    jacobian = ufl.det(deformation_gradient)
-    first_invariant = ufl.tr(deformation_gradient.T * deformation_gradient)
-    return (0.5 * shear_pa * (first_invariant - 3.0) - shear_pa * ufl.ln(jacobian)
-            + pressure * ufl.ln(jacobian) - 0.5 * pressure ** 2 / lame_lambda(shear_pa, poisson))
+    log_volume = ufl.ln(ufl.det(deformation_gradient))
+    return (neo_hookean_shear_energy(deformation_gradient, shear_pa)
+            + pressure * log_volume - 0.5 * pressure ** 2 / lame_lambda(shear_pa, poisson))
 
 
 def strain_energy(deformation_gradient, shear_pa: float, poisson: float):

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from fem import mesh as fmesh
+from fem import core, mesh as fmesh
 
 INNER_RADIUS_M, OUTER_RADIUS_M, THICKNESS_M = 1.0, 2.0, 0.25
 YOUNG_PA, PRESSURE_PA = 1.0, 1.0
@@ -60,7 +60,7 @@ def inner_displacement(element: Element, poisson: float, radial_cells: int, angu
                                                  angular_cells, element.hexahedra)
     V = dfem.VectorFunctionSpace(msh, (element.family, 2))
     shear = YOUNG_PA / (2.0 * (1.0 + poisson))
-    lam = 2.0 * shear * poisson / (1.0 - 2.0 * poisson)
+    lam = core.lame_lambda(shear, poisson)
     u, v = ufl.TrialFunction(V), ufl.TestFunction(V)
     dx = ufl.dx(domain=msh, metadata={"quadrature_degree": element.quadrature_degree})
     ds = ufl.Measure("ds", domain=msh, subdomain_data=facet_tags)

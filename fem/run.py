@@ -52,7 +52,8 @@ def fem_settings(elements_per_contact_radius: float, probe_approach: float) -> d
 
 
 def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh.ELEMENTS_PER_CONTACT_RADIUS,
-                  probe_approach: float = 0.0, levels_override: int | None = None, only_ranges=None,
+                  probe_approach: float = 0.0, levels_override: int | None = None,
+                  only_ranges: list[int] | None = None,
                   log=print) -> Path:
     """Every level of every range of one Run; writes <out>/<run_id>.csv and .json, returns the CSV path."""
     start = time.perf_counter()

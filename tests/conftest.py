@@ -22,6 +22,21 @@ def _require(executable: str) -> str:
     return path
 
 
+@pytest.fixture(scope="session")
+def fem_cache(tmp_path_factory) -> None:
+    """FEniCSx and gmsh importable, with the FEniCSx form cache in a temporary folder. dolfinx reads XDG_CACHE_HOME
+    when first imported, so it is set before. Without them the FEM tests skip, except in CI, where they fail."""
+    if "dolfinx" not in sys.modules:
+        os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
+    for module in ("dolfinx", "gmsh"):
+        try:
+            pytest.importorskip(module)
+        except pytest.skip.Exception:
+            if os.environ.get("CI"):
+                pytest.fail(f"{module} is not installed; CI must run every FEM test (see .ci/run)")
+            raise
+
+
 @pytest.fixture
 def run_yade(tmp_path):
     """Run ``yade -n -x script args`` from the repository root; returns the CompletedProcess (checked)."""

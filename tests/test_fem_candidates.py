@@ -11,8 +11,6 @@ more force than it; at nu = 0.49 it carries less, by the displacement elements' 
 from __future__ import annotations
 
 import math
-import os
-import sys
 
 import pytest
 
@@ -21,14 +19,6 @@ from fem import core, isotropic, mesh as fmesh
 pytestmark = pytest.mark.fem
 
 RADIUS, SHEAR, TARGET = 1.0e-3, 29.0e9, 1.0e6
-
-
-@pytest.fixture(scope="module")
-def fem_cache(tmp_path_factory):
-    if "dolfinx" not in sys.modules:
-        os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
-    pytest.importorskip("dolfinx")
-    pytest.importorskip("gmsh")
 
 
 def plate_force(material: str, formulation: str, poisson: float) -> float:

@@ -9,8 +9,6 @@ FEM part by ~1 % in F and ~2.5 % in K0 at 10 MPa; K0, a derivative, is more sens
 """
 from __future__ import annotations
 
-import os
-import sys
 
 import pytest
 
@@ -20,15 +18,6 @@ pytestmark = pytest.mark.fem
 
 RADIUS, SHEAR, NU, TARGET = 1.0e-3, 29.0e9, 0.2, 1.0e6
 YOUNG = 2.0 * SHEAR * (1.0 + NU)
-
-
-@pytest.fixture(scope="module")
-def fem_cache(tmp_path_factory):
-    # the form cache goes to tmp; dolfinx reads XDG_CACHE_HOME when first imported, so set it first
-    if "dolfinx" not in sys.modules:
-        os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
-    pytest.importorskip("dolfinx")
-    pytest.importorskip("gmsh")
 
 
 @pytest.fixture(scope="module")

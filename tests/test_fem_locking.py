@@ -8,8 +8,6 @@
 """
 from __future__ import annotations
 
-import os
-import sys
 
 import pytest
 
@@ -19,12 +17,7 @@ pytestmark = pytest.mark.fem
 
 
 @pytest.fixture(scope="module")
-def ratio(tmp_path_factory):
-    if "dolfinx" not in sys.modules:
-        os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
-    pytest.importorskip("dolfinx")
-    pytest.importorskip("gmsh")
-
+def ratio(fem_cache):
     def displacement_ratio(element: str, poisson: float, radial_cells: int, angular_cells: int) -> float:
         value, _ = locking_check.inner_displacement(locking_check.ELEMENTS[element], poisson, radial_cells,
                                                     angular_cells)

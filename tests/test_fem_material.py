@@ -13,8 +13,6 @@ Each stress is compared through one scalar, P : A with a fixed full matrix A, so
 """
 from __future__ import annotations
 
-import os
-import sys
 
 import numpy as np
 import pytest
@@ -30,12 +28,9 @@ SHEARED_STRETCHES = [(0.8, 1.1, 1.05), (0.95, 0.97, 1.2), (0.999, 1.0, 1.001)]
 
 
 @pytest.fixture(scope="module")
-def cube(tmp_path_factory):
-    """(evaluate, space): evaluate(expression_of_F, gradient) integrates a UFL scalar of F = gradient over the unit
-    cube, the homogeneous deformation x = F X."""
-    if "dolfinx" not in sys.modules:
-        os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
-    dolfinx = pytest.importorskip("dolfinx")
+def cube(fem_cache):
+    """evaluate(name, expression_of_F, gradient) integrates a UFL scalar of F = gradient over the unit cube, the
+    homogeneous deformation x = F X (one compiled form per name)."""
     import ufl
     from dolfinx import fem as dfem, mesh as dmesh
     from mpi4py import MPI
@@ -54,7 +49,6 @@ def cube(tmp_path_factory):
         u.interpolate(lambda x: displacement @ x)
         return float(dfem.assemble_scalar(forms[name]))
 
-    assert dolfinx is not None
     return evaluate
 
 

@@ -2,8 +2,6 @@
 from __future__ import annotations
 
 import math
-import os
-import sys
 
 import numpy as np
 import pytest
@@ -45,11 +43,7 @@ def test_series_is_about_2x_and_4x_eq_6_1():
     assert 4.0 < ratio[0.01] < 4.7
 
 
-def test_linear_traction_fem_matches_series(tmp_path):
-    if "dolfinx" not in sys.modules:  # dolfinx reads XDG_CACHE_HOME when first imported
-        os.environ["XDG_CACHE_HOME"] = str(tmp_path / "cache")
-    pytest.importorskip("dolfinx")  # FEniCSx is optional: skip without it
-
+def test_linear_traction_fem_matches_series(fem_cache):
     nu, a = 0.2, 0.1 * RADIUS
     fem_run = uniaxial.run_linear_traction(RADIUS, SHEAR, nu, 1.0, a, elements_per_contact_radius=4.0)
     per_force = fem_run["equator_displacement_m"] / fem_run["applied_force_n"]

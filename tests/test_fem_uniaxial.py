@@ -1,8 +1,6 @@
 """Axisymmetric uniaxial FEM (coarse mesh) against Tatara's force and the linear-elastic U(R)."""
 from __future__ import annotations
 
-import os
-import sys
 
 import numpy as np
 import pytest
@@ -17,12 +15,7 @@ YOUNG = 2.0 * SHEAR * (1.0 + NU)
 
 
 @pytest.fixture(scope="module")
-def coarse_run(tmp_path_factory):
-    # the form cache goes to tmp; dolfinx reads XDG_CACHE_HOME when first imported, so set it first
-    if "dolfinx" not in sys.modules:
-        os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("fem_cache"))
-    pytest.importorskip("dolfinx")
-    pytest.importorskip("gmsh")
+def coarse_run(fem_cache):
     spec = uniaxial.uniaxial_mesh_spec(RADIUS, 0.01, 0.05, elements_per_contact_radius=3.0)
     return uniaxial.run_uniaxial(RADIUS, SHEAR, NU, [0.01, 0.03, 0.05], spec)
 
