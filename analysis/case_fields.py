@@ -151,14 +151,17 @@ NUMERICS_FIELDS: dict[str, Field] = {
                                  "(benchmarks/results/packing_performance_notes.md).",
                                  check=in_interval(0.0, 1.0e3), applies_to=("random",)),
     "level_approach": Field(str, "servo", "-",
-                            "Random packings in walls: how a level's equilibrium is reached from the last one. "
-                            "servo: the wall servo alone (a periodic cell always uses its controller). strain_jump: first the walls' and grains' motion that the last "
+                            "Random packings: how a level's equilibrium is reached from the last one. "
+                            "servo: the wall servo or the cell's controller alone (strain_jump: walls only). strain_jump: first the walls' and grains' motion that the last "
                             "level's stiffness matrix predicts (yade_scripts.level_approach), then the same servo "
                             "and acceptance test: a third of the steps (N = 1000, 30 deg, 0.1-100 MPa: 160 against "
                             "455 a level, the curve's CPU time 18 s against 25 s; K0 within 0.07 %, G0 within 0.4 % "
                             "of the servo's; benchmarks/results/level_cost_notes.md). Checked for stock Hertz only; "
                             "without moduli (lateral extension that fails, shear probes, probes) a level uses the "
-                            "servo.", choices=("servo", "strain_jump"), applies_to=("random",)),
+                            "servo. enthalpy_minimisation (frictionless Hertz, walls or periodic cell): first the "
+                            "minimum of the packing's Hertz enthalpy at the level's stress nearest the last level "
+                            "(yade_scripts.enthalpy_states), then the same acceptance test: no creep near jamming.",
+                            choices=("servo", "strain_jump", "enthalpy_minimisation"), applies_to=("random",)),
     "precision": Field(str, "double", "-", "YADE build to run: yade (double), yade-longdouble, yade-float128, "
                                            "yade-mpfr150.", choices=("double", "longdouble", "float128", "mpfr150")),
 }

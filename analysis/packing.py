@@ -18,7 +18,7 @@ Boundaries (``packing.boundary``, lattices and random packings): ``walls`` (the 
 servo walls) or ``periodic`` (YADE's periodic ``Cell`` under its stress controller, no walls: the bulk material,
 without the wall layers that soften small walled packings). A periodic lattice is one lattice period per cell
 (``lattice_cells`` periods per edge, no wall contacts), a random packing a makeCloud gas in the cell compacted by
-radius growth in the fixed cell (:mod:`yade_scripts.cell`).
+radius growth in the fixed cell or by minimising its enthalpy (``compaction``; :mod:`yade_scripts.cell`).
 
 The traits of each kind are in :mod:`analysis.packing_kinds`; fabric statistics in :mod:`analysis.fabric`.
 """
@@ -112,8 +112,11 @@ def packing_fields() -> dict[str, Field]:
                                                  "> 0 adds Mindlin tangential stiffness and free rotations.",
                               check=in_interval(0.0, 90.0), applies_to=("lattice", "random")),
         "compaction": Field(str, "growth", "-", "Random packings: compact the gas by radius growth in the fixed box "
-                                                "(then rescaled to R) or by the servo walls.",
-                            choices=("growth", "walls"), applies_to=("random",)),
+                                                "(then rescaled to R), by the servo walls, or (frictionless Hertz "
+                                                "preparation) by minimising its enthalpy over the positions and the "
+                                                "walls or the cell's shape (enthalpy_minimisation: a stable jammed "
+                                                "state without the creep near jamming).",
+                            choices=("growth", "walls", "enthalpy_minimisation"), applies_to=("random",)),
         "preparation_law": Field(str, "hertz", "-", "Random packings: contact law while the gas is compacted: "
                                                    "'hertz' (every law then starts from the same packing of a "
                                                    "given seed and N, so exponents of different laws compare "
@@ -169,6 +172,9 @@ def validate_packing(config: dict[str, Any]) -> None:
         raise CaseError("packing.lattice_cells", "fcc supports m <= 12 (7813 spheres)")
     if packing["boundary"] == "periodic":
         _validate_periodic(config)
+    if packing["compaction"] == "enthalpy_minimisation" or config["numerics"]["level_approach"] == \
+            "enthalpy_minimisation":
+        _validate_minimisation(config)
     if traits.is_random:
         lowest = min(r["sigma_min_pa"] for r in config["loading"]["ranges"])
         if packing["preparation_stress_pa"] > lowest:
@@ -190,12 +196,36 @@ def _validate_periodic(config: dict[str, Any]) -> None:
     if packing["shear_probe"]:
         raise CaseError("packing.shear_probe", "the deviatoric probes move walls; a periodic cell has none (its G0 "
                                                "comes from the stiffness matrix)")
-    if packing_kind(kind).is_random and packing["compaction"] != "growth":
-        raise CaseError("packing.compaction", "a periodic cell is compacted by radius growth in the fixed cell "
-                                              "('growth')")
+    if packing_kind(kind).is_random and packing["compaction"] == "walls":
+        raise CaseError("packing.compaction", "a periodic cell has no walls: compact it by radius growth in the "
+                                              "fixed cell ('growth') or 'enthalpy_minimisation'")
     if packing["friction_deg"] > 0 and config["loading"]["sliding_contacts"] != "stick":
         raise CaseError("loading.sliding_contacts", "the periodic stiffness matrix treats every frictional contact "
                                                     "as sticking: set 'stick'")
+
+
+def _validate_minimisation(config: dict[str, Any]) -> None:
+    """The enthalpy minimisation (:mod:`analysis.enthalpy_minimisation`) knows one law, frictionless Hertz: for the
+    preparation that of the gas, for the level approach the case's (raises CaseError)."""
+    packing, law = config["packing"], config["law"]
+    stock_hertz = law.get("base", "hertz") == "hertz" and law.get("roughness", "none") == "none" \
+        and not law.get("lateral_extension", False)
+    if config["numerics"]["level_approach"] == "enthalpy_minimisation":
+        if not stock_hertz:
+            raise CaseError("numerics.level_approach", "'enthalpy_minimisation' minimises the Hertz energy: the "
+                                                       "case's law must be law.base = 'hertz' without roughness or "
+                                                       "lateral extension")
+        if packing["friction_deg"] > 0:
+            raise CaseError("numerics.level_approach", "'enthalpy_minimisation' is frictionless: a frictional "
+                                                       "packing's state depends on its path, not only its stress")
+    if packing["compaction"] != "enthalpy_minimisation":
+        return
+    if packing["preparation_friction_deg"] > 0:
+        raise CaseError("packing.preparation_friction_deg", "'enthalpy_minimisation' prepares frictionless "
+                                                            "packings: leave it 0")
+    if packing["preparation_law"] == "case" and not stock_hertz:
+        raise CaseError("packing.preparation_law", "'enthalpy_minimisation' minimises the Hertz energy: set "
+                                                   "'hertz' (the case's law takes over after the preparation)")
 
 
 def grain_count(packing: dict[str, Any]) -> int:

@@ -44,10 +44,28 @@ def test_periodic_labels_and_families(table, label, family):
     ({"kind": "random", "boundary": "periodic", "compaction": "walls"}, "packing.compaction"),
     ({"kind": "random", "boundary": "periodic", "friction_deg": 30.0}, "loading.sliding_contacts"),
     ({"kind": "random", "boundary": "box"}, "packing.boundary"),
+    ({"kind": "random", "boundary": "periodic", "compaction": "enthalpy_minimisation",
+      "preparation_friction_deg": 20.0}, "packing.preparation_friction_deg"),
 ])
 def test_what_a_periodic_cell_cannot_do_is_one_clear_error(table, field):
     with pytest.raises(CaseError) as error:
         expand_sweep(case(**table))
+    assert error.value.field == field
+
+
+@pytest.mark.parametrize("packing_extra, law, field", [
+    ({"compaction": "enthalpy_minimisation", "preparation_law": "case"}, {"base": "tatara"}, "packing.preparation_law"),
+    ({}, {"base": "hertz", "roughness": "rough_power"}, "numerics.level_approach"),
+    ({"friction_deg": 30.0}, {"base": "hertz"}, "numerics.level_approach"),
+])
+def test_enthalpy_minimisation_is_for_frictionless_hertz_only(packing_extra, law, field):
+    """The minimiser knows the Hertz energy of frictionless grains: any other law or friction is one clear error."""
+    config = case(kind="random", **packing_extra)
+    config["law"] = law
+    if field == "numerics.level_approach":
+        config["numerics"] = {"level_approach": "enthalpy_minimisation"}
+    with pytest.raises(CaseError) as error:
+        expand_sweep(config)
     assert error.value.field == field
 
 

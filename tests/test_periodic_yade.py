@@ -191,3 +191,24 @@ def test_frictional_random_packing_in_a_periodic_cell_holds_its_stress_and_has_a
     shear, bulk = table.linear_shear_modulus_pa, table.bulk_modulus_pa
     assert (shear < table.emt_shear_modulus_pa).all() and (shear / bulk > 0.3).all()
     assert np.all(np.diff(shear) > 0)
+
+
+def test_enthalpy_minima_in_a_periodic_cell_need_no_creep(run_case, tmp_path):
+    """packing.compaction and numerics.level_approach = "enthalpy_minimisation": the gas and every next level are
+    put at the Hertz enthalpy's minimum (analysis.enthalpy_minimisation), with no extra engine. A minimum carries
+    sigma' I and is stable, so the controller accepts each level at its first check (one check interval, 50 steps:
+    the growth-prepared smoke case needs 10^3-10^4 a level) and the stiffness matrix needs no settling; the packing
+    is a jammed frictionless one (solid fraction near 0.64, Z over the non-rattlers above the isostatic 6)."""
+    table, sidecar = only(run_case(SMOKE / "packing_random_periodic_minimised_smoke.toml"))
+    assert sidecar["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop",
+                                  "GlobalStiffnessTimeStepper", "PeriTriaxController", "NewtonIntegrator"]
+    preparation = sidecar["packing_preparation"]
+    assert preparation["compaction"] == "enthalpy_minimisation" and preparation["compaction_steps"] == 0
+    assert preparation["minimisation_force_residual"] < 1e-4
+    assert (table.steps <= 50).all()
+    assert (table.stress_residual < 1e-4).all() and (table.unbalanced_force < 1e-3).all()
+    assert (table.porosity > 0.34).all() and (table.porosity < 0.39).all()
+    assert (table.coordination_number > 6.0).all()
+    assert np.all(np.diff(table.bulk_modulus_pa) > 0) and (table.linear_shear_modulus_pa > 0).all()
+    levels = fabric_levels(tmp_path, sidecar)
+    assert all(level["cell_shear_stress_ratio"] < 1e-4 for level in levels)

@@ -36,7 +36,7 @@ from yade.wrapper import ForceResetter, FrictMat, GlobalStiffnessTimeStepper, Tr
 
 from analysis.cases import Run
 from analysis.contact.law import ContactLaw
-from yade_scripts import cell, preparation
+from yade_scripts import cell, enthalpy_states, preparation
 from yade_scripts.grains import GrainSet, build_grains
 from yade_scripts.law_adapter import SELF_CONSISTENT_CHANGE, LawAdapter
 from yade_scripts.progress import Progress
@@ -218,7 +218,9 @@ def build_periodic_scene(run: Run, recipe: Recipe, progress: Progress) -> Scene:
         stress = run.packing.preparation_stress_pa or run.lowest_stress_pa
         grown_law = preparation.preparation_contact_law(scene)
         with cell.preparation_law(scene, grown_law):
-            scene.preparation = cell.grow_to_stress(scene, stress)
+            compact = enthalpy_states.minimise_gas if run.packing.compaction == "enthalpy_minimisation" \
+                else cell.grow_to_stress
+            scene.preparation = compact(scene, stress)
         if run.packing.replica:
             scene.preparation["replica_displacement_m"] = preparation.displace_replica(scene, grown_law, stress)
         set_friction(scene, run.packing.friction_deg)

@@ -22,7 +22,7 @@ from typing import Callable
 
 from yade import O, utils
 
-from yade_scripts import cell, level_approach, recording
+from yade_scripts import cell, enthalpy_states, level_approach, recording
 from yade_scripts.scene import Scene, match_new_contact_stiffness
 
 
@@ -220,10 +220,14 @@ class ImplausibleState(RuntimeError):
 def approach_level(scene: Scene, target_pa: float) -> Equilibrium:
     """The equilibrium at ``target_pa`` from the last recorded level: with ``numerics.level_approach =
     "strain_jump"`` (random packings) first the jump its tangent moduli predict (:mod:`yade_scripts.level_approach`;
-    none for the first level, after a shear probe or where the kernel gave no moduli), then :func:`equilibrate`,
-    the same acceptance test either way. The returned steps include the jump's."""
+    none for the first level, after a shear probe or where the kernel gave no moduli); with
+    "enthalpy_minimisation" (frictionless Hertz) first the enthalpy minimum at ``target_pa`` nearest the last level
+    (:func:`yade_scripts.enthalpy_states.relax_to_level`; a few iterations at the first level if the preparation put
+    it there); then :func:`equilibrate`, the same acceptance test every way. The returned steps include the jump's."""
     jumped = 0
-    if scene.tangent_moduli is not None and scene.is_assembly and scene.run.numerics.level_approach == "strain_jump":
+    if scene.run.numerics.level_approach == "enthalpy_minimisation":
+        enthalpy_states.relax_to_level(scene, target_pa)
+    elif scene.tangent_moduli is not None and scene.is_assembly and scene.run.numerics.level_approach == "strain_jump":
         plan = level_approach.jump_plan(scene, scene.tangent_moduli, target_pa)
         jumped = level_approach.strain_jump(scene, plan)
     scene.tangent_moduli = None  # the packing has moved on from the state they describe

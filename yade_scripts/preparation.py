@@ -16,7 +16,7 @@ from yade import O, utils
 from analysis.contact.law import ContactLaw, make_law, pair_overlap_at_stress
 from analysis.fabric import sphere_volume
 from analysis.replicas import replica_displacements_m
-from yade_scripts import growth, loading
+from yade_scripts import enthalpy_states, growth, loading
 from yade_scripts.law_adapter import LawAdapter
 from yade_scripts.scene import (COMPACTION_WALL_STEP, Scene, apply_law_settings, match_new_contact_stiffness,
                                 pair_contact_timestep)
@@ -71,12 +71,16 @@ def compact(scene: Scene, stress_pa: float) -> None:
       law whose force depends on overlap/R only through sigma-invariant ratios (Hertz, Tatara, lateral
       extension: F/R^2 is a function of delta/R) the scaling leaves every contact stress, hence the wall
       stress, unchanged; all interactions are re-created so YADE's kno and the law use the new radii.
+    * ``enthalpy_minimisation``: :func:`yade_scripts.enthalpy_states.minimise_gas`.
     With ``walls`` they servo to ``stress_pa`` at a loose tolerance (1e-2); after growth the first level's
     equilibrium starts at once (a loose intermediate equilibrium only repeated the creep of the packing).
     """
     started = time.perf_counter()
     packing = scene.run.packing
     growth_steps, steps = 0, 0
+    if packing.compaction == "enthalpy_minimisation":
+        scene.preparation = enthalpy_states.minimise_gas(scene, stress_pa)
+        return
     if packing.compaction == "growth":
         growth_steps = grow_to_stress(scene, stress_pa)  # the first level's equilibrium follows directly
     else:
