@@ -8,7 +8,7 @@ PYTHON=/usr/bin/python3
 
 usage() {
   cat <<'USAGE'
-usage: ./run_all.sh [--cores N] [--dry-run] [--target default|large|bulk|poisson|all|fem] [CASE.toml ...]
+usage: ./run_all.sh [--cores N] [--dry-run] [--target default|large|bulk|poisson|wall_effect|all|fem] [CASE.toml ...]
 
   --target default  cases/*.toml: results in results/, their report in report/ (the default)
   --target large    cases/large/*.toml (hours on one core): report in report/large/
@@ -18,6 +18,8 @@ usage: ./run_all.sh [--cores N] [--dry-run] [--target default|large|bulk|poisson
   --target poisson  cases/poisson/*.toml: the Poisson effect's Delta n in random packings at
                     N = 300 and 1000, nu = 0.2 and 0.49, both ranges, at damping 0.2 (about 3 core-hours):
                     report in report/poisson/
+  --target wall_effect  cases/large/packing_wall_effect*.toml: frictionless Hertz packings in both boundaries,
+                    N = 100-4000, and the jamming check: report in report/wall_effect/
   --target all      both
   --target fem      regenerate the FEniCSx single-grain reference in reference/fem_package/ (tens of minutes)
   CASE.toml ...     only these cases (instead of a target): results in results/, report in results/report/
@@ -49,7 +51,7 @@ while [ $# -gt 0 ]; do
   shift
 done
 [[ "$cores" =~ ^[1-9][0-9]*$ ]] || { echo "run_all.sh: --cores takes a whole number >= 1, got '$cores'" >&2; exit 2; }
-case "$target" in default|large|bulk|poisson|all|fem) ;; *) echo "run_all.sh: unknown target '$target' (default, large, bulk, poisson, all, fem)" >&2; exit 2 ;; esac
+case "$target" in default|large|bulk|poisson|wall_effect|all|fem) ;; *) echo "run_all.sh: unknown target '$target' (default, large, bulk, poisson, wall_effect, all, fem)" >&2; exit 2 ;; esac
 
 if [ "$target" = fem ]; then tools/install_debian_packages.sh --fem; else tools/install_debian_packages.sh; fi
 
@@ -63,6 +65,7 @@ else
     large) "$PYTHON" -m analysis.cases cases/large/*.toml || exit $? ;;
     bulk) "$PYTHON" -m analysis.cases cases/large/packing_bulk_*.toml cases/large/packing_path_scatter_*.toml || exit $? ;;
     poisson) "$PYTHON" -m analysis.cases cases/poisson/*.toml || exit $? ;;
+    wall_effect) "$PYTHON" -m analysis.cases cases/large/packing_wall_effect*.toml || exit $? ;;
     all) "$PYTHON" -m analysis.cases cases/*.toml cases/large/*.toml || exit $? ;;
   esac
   config=(target="$target")
@@ -84,6 +87,7 @@ if [ $status -ne 0 ] && [ ${#dry_run[@]} -eq 0 ] && [ "$target" != fem ]; then
         default) files=(cases/*.toml); dir=report ;;
         bulk) files=(cases/large/packing_bulk_*.toml cases/large/packing_path_scatter_*.toml); dir=report/bulk ;;
         poisson) files=(cases/poisson/*.toml); dir=report/poisson ;;
+        wall_effect) files=(cases/large/packing_wall_effect*.toml); dir=report/wall_effect ;;
         *) files=(cases/large/*.toml); dir=report/large ;;
       esac
       "$PYTHON" -m analysis.report --report "$dir" --target "$name" --cases "${files[@]}" || true
