@@ -157,3 +157,15 @@ def test_walled_random_minimum_holds_the_wall_stress() -> None:
     assert packing.force_residual < 1e-4
     assert 0.50 < packing.solid_fraction < 0.64
     assert packing.wall_contacts > 0
+
+
+def test_next_level_is_the_nearest_minimum_at_its_stress(jammed) -> None:
+    """From the 100 kPa minimum to 1 MPa (relax_in_cell, the level approach): the stress is the new level's, the
+    packing denser and better connected (phi - phi_J ~ p^(2/3), Z - Z_J ~ p^(1/3) near jamming), its cell the old
+    one strained by less than a per cent (no rearrangement of the whole packing)."""
+    packing, radii = jammed
+    loaded = em.relax_in_cell(packing.centres_m, radii, packing.cell_m, YOUNG_PA, 0.2, 1e6)
+    assert loaded.converged and abs(loaded.pressure_pa / 1e6 - 1.0) < 1e-5 and loaded.shear_stress_ratio < 1e-5
+    assert loaded.solid_fraction > packing.solid_fraction and loaded.contacts > packing.contacts
+    strain = np.linalg.solve(packing.cell_m, loaded.cell_m) - np.eye(3)
+    assert np.max(np.abs(strain)) < 1e-2
