@@ -490,15 +490,16 @@ def test_the_strain_jump_reaches_the_same_levels_in_fewer_steps(run_case, tmp_pa
 
 def test_enthalpy_minima_in_walls(run_case):
     """The walled box with its states found by enthalpy minimisation (grains and the six walls free): no growth
-    steps, every wall at the level's stress and each level accepted by the unchanged servo test within a few hundred
-    steps; the packing looser than the periodic cell's (the wall layers) but jammed."""
+    steps, every wall at the level's stress and each level accepted by the unchanged servo test at its first check
+    (50 steps; the wall contacts get the law's force before the first step, else the servo's kick took 300-400);
+    the packing looser than the periodic cell's (the wall layers) but jammed."""
     table, sidecar = only(run_case(SMOKE / "packing_random_walls_minimised_smoke.toml"))
     assert sidecar["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop",
                                   "GlobalStiffnessTimeStepper", "TriaxialStressController", "NewtonIntegrator"]
     assert sidecar["packing_preparation"]["compaction"] == "enthalpy_minimisation"
     assert sidecar["packing_preparation"]["growth_steps"] == 0
-    assert (table.steps < 2000).all()
-    assert (table.unbalanced_force < 1e-3).all() and (table.stress_residual < 1e-4).all()
+    assert (table.steps <= 50).all()
+    assert (table.unbalanced_force < 1e-4).all() and (table.stress_residual < 1e-4).all()
     assert (table.porosity > 0.38).all() and (table.porosity < 0.50).all()
     assert (table.wall_contact_fraction > 0).all()
     assert np.all(np.diff(table.bulk_modulus_pa) > 0)

@@ -17,7 +17,7 @@ import time
 from typing import Any
 
 import numpy as np
-from yade import O
+from yade import O, utils
 
 from analysis.enthalpy_minimisation import (minimise_enthalpy, minimise_walled_enthalpy, relax_in_cell,
                                             relax_in_walls)
@@ -64,6 +64,22 @@ def place_cell(cell_m: np.ndarray) -> None:
     O.cell.hSize = tuple(tuple(float(x) for x in row) for row in cell_m)
 
 
+def wall_contacts_with_the_law(scene: Scene) -> None:
+    """Create every grain-wall contact of the placed state and give it the law's force before the first step. A wall
+    contact that the collider creates carries Ip2's sphere-sphere Hertz (R* = R/2, 0.71 of the rigid wall's force)
+    until the law adapter's next update, 50 steps later: the servo then pushes the walls in by ~1e-4 R, the wall
+    overlap at 100 kPa, and the kick leaves a near-jamming packing at a saddle (measured, N = 300: K0 at a tenth of
+    effective-medium theory's and a negative eigenvalue, against 0.75 and a stable state at every later level)."""
+    faces = wall_faces_m(scene)
+    centres = grain_positions_m(scene)
+    for index, wall in enumerate(scene.wall_ids):
+        axis, sign = index // 2, (-1.0 if index % 2 == 0 else 1.0)
+        gaps = sign * (faces[index] - centres[:, axis])
+        for grain in np.nonzero(gaps < scene.radii_m)[0]:
+            utils.createInteraction(wall, scene.grain_ids[grain])
+    scene.adapter.update()
+
+
 def _materials(scene: Scene) -> tuple[float, float]:
     return scene.run.young_modulus_pa, scene.run.material.poisson_ratio
 
@@ -82,6 +98,8 @@ def _applied(scene: Scene, minimum: Any, stress_pa: float, started: float) -> di
     place_grains(scene, minimum.centres_m)
     O.interactions.clear()
     match_new_contact_stiffness(scene, stress_pa)
+    if not scene.periodic:
+        wall_contacts_with_the_law(scene)
     return {"minimisation_iterations": list(minimum.iterations), "minimisation_evaluations": minimum.evaluations,
             "minimisation_force_residual": minimum.force_residual,
             "minimisation_seconds": time.perf_counter() - started, "solid_fraction": minimum.solid_fraction}
