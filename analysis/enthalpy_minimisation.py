@@ -1,5 +1,5 @@
-"""A jammed packing at a given pressure by minimising its enthalpy: frictionless Hertz spheres in a periodic cell whose
-shape is free (pure functions and one pair-list cache; no YADE).
+"""A jammed packing at a given stress by minimising its enthalpy: frictionless Hertz spheres in a periodic cell whose
+shape is free, or in six walls each free (pure functions and a pair-list cache; no YADE).
 
 O'Hern, Silbert, Liu & Nagel (2003, Phys. Rev. E 68, 011306) make jammed packings of frictionless spheres by
 minimising the elastic energy of random positions (conjugate gradients); at a fixed pressure p instead of a fixed
@@ -10,20 +10,24 @@ volume, and with the cell's shape among the unknowns, the minimum of the enthalp
 
 is a packing whose stress is p I exactly, shear components included, and which is stable against every
 displacement of the grains and every deformation of the cell (Dagois-Bohy, Tighe, Simon, Henkes & van Hecke 2012,
-Phys. Rev. Lett. 109, 095703: "shear-stabilised" packings). That is the state the periodic cell's stress
-controller and stability test (``yade_scripts/cell.py``) reach by damped dynamics only after a long creep near
+Phys. Rev. Lett. 109, 095703: "shear-stabilised" packings). In six walls V = (x+ - x-)(y+ - y-)(z+ - z-) and the
+minimum puts p times its face's area on every wall, as the walls' stress servo does. That is the state the
+controllers and the stability test (``yade_scripts/cell.py``) reach by damped dynamics only after a long creep near
 jamming (benchmarks/results/periodic_notes.md: 140 k steps at N = 1000, no settled state in 35 min at N = 4000).
 
-Unknowns: the grain positions y in a reference cube of side L0 and the components of an upper-triangular cell
-strain eps (no rotation; one isotropic strain while the gas is compressed, then all six); the cell matrix is H = L0 (I + eps), a grain's position x = (I + eps) y and a branch
-vector r = (I + eps)(y_j - y_i - L0 k), k the nearest image. The gradient is analytic:
+Periodic unknowns: the grain positions y in a reference cell H0 (a cube for a gas, the last level's cell for the next
+level) and the components of an upper-triangular cell strain eps (no rotation; one isotropic strain while a gas is
+compressed, then all six); the cell is (I + eps) H0, a grain's position x = (I + eps) y and a branch vector
+r = (I + eps)(y_j - y_i - H0 k), k the nearest image. The gradient is analytic:
 
     dH/dy_j = (I + eps)^T dU/dr,    dU/dr = -F r / |r|,
-    dH/deps = sum dU/dr (y_j - y_i - L0 k)^T + p V (I + eps)^-T.
+    dH/deps = sum dU/dr (y_j - y_i - H0 k)^T + p V (I + eps)^-T.
+
+Walled unknowns: the positions and the six walls' inner faces; a grain touches a wall with the overlap R - |x_a - w|.
 
 The minimiser is scipy's L-BFGS-B. Lengths are scaled by the mean radius, stresses by Young's modulus E, forces by
-E Rmean^2; the cell strain is carried as L0 eps (a length, so its curvature is of the order of a grain's). The
-enthalpy is written with V - V0 (``expm1``) so its changes are not lost against p V0 in double precision.
+E Rmean^2; the cell strain is carried as L0 eps, L0 = det(H0)^(1/3) (a length, so its curvature is of the order of a
+grain's). The periodic enthalpy is written with V - V0 (``expm1``) so its changes are not lost against p V0.
 
 Units at the interface: m, Pa, N.
 """
