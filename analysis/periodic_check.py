@@ -178,10 +178,12 @@ def stress_history_sentence(results: list[tuple[pandas.DataFrame, dict]]) -> str
     above = [sidecar["run_id"] for table, sidecar in periodic
              if sidecar.get("packing_preparation", {}).get("preparation_stress_pa", 0.0)
              > 1.000001 * float(table.sigma_target_pa.min())]
-    grown = sum("packing_preparation" in sidecar for _, sidecar in periodic)
+    methods = pandas.Series([sidecar["packing_preparation"].get("compaction", "growth")
+                             for _, sidecar in periodic if "packing_preparation" in sidecar], dtype=object)
     top = max(float(table.sigma_target_pa.max()) for table, _ in periodic)
+    how = ", ".join(f"{count} by {method.replace('_', ' ')}" for method, count in methods.value_counts().items())
     text = (f"Stress history: the {len(periodic)} periodic runs are loaded monotonically, their levels measured in "
-            f"increasing σ′ (up to {top / 1e6:g} MPa), each probe a ± step about its level; {grown} random packings "
-            "were grown to their first level")
+            f"increasing σ′ (up to {top / 1e6:g} MPa), each probe a ± step about its level; {len(methods)} random "
+            f"packings were prepared at their first level" + (f" ({how})" if how else ""))
     text += f", {len(above)} of them prepared above it ({', '.join(above[:3])})" if above else ", none above it"
     return text + "."

@@ -8,8 +8,10 @@ import numpy as np
 import pandas
 
 from analysis import g0_study
+from analysis.periodic_check import jamming_fits, jamming_sentences, jamming_summary, periodic_check_table
 from analysis.packing_tables import POISSON_LAW, exponent_table, poisson_and_roughness_effects
 from analysis.reference import package_fem_table, published_exponent
+from analysis.wall_effect import wall_effect_samples, wall_effect_sentences, wall_effect_table
 
 ROUGH_LAWS = ("hertz+rough_power", "hertz+rough_gt")
 POISSON_NU = 0.49  # the paper's strongest Poisson effect
@@ -115,6 +117,20 @@ def fem_line(fem: pandas.DataFrame) -> str:
             if parts else "FEM: no range in common with the published values.")
 
 
+def bulk_lines(packings) -> list[str]:
+    """The wall effect and the jamming check, where these results hold their runs (else nothing: a target without
+    them keeps its first screen)."""
+    lines = []
+    samples = wall_effect_samples(packings)
+    if not samples.empty:
+        lines.append("Walls against the bulk (frictionless Hertz, seed-paired): "
+                     + wall_effect_sentences(wall_effect_table(samples)))
+    summary = jamming_summary(jamming_fits(periodic_check_table(packings), packings))
+    if not summary.empty:
+        lines.append("Jamming in the periodic cell: " + jamming_sentences(summary))
+    return lines
+
+
 def summary_section(results, exponents: pandas.DataFrame) -> list[str]:
     """The markdown of the first screen."""
     packings = [(t, s) for t, s in results if s.get("kind", "dem") == "dem" and "case" in s and "packing" in t]
@@ -122,6 +138,6 @@ def summary_section(results, exponents: pandas.DataFrame) -> list[str]:
     g0 = (g0_study.answer_sentences(g0_study.g0_exponents(samples), g0_study.law_effects(samples))
           if not samples.empty else "G0: no run with a G0 in these results (cases/large/g0_*.toml).")
     lines = [single_grain_line(exponents), assembly_line(poisson_and_roughness_effects(exponent_table(packings))),
-             "G0 against the laboratory: " + g0, fem_line(package_fem_table("fem_exponents.csv"))]
+             *bulk_lines(packings), "G0 against the laboratory: " + g0, fem_line(package_fem_table("fem_exponents.csv"))]
     return ["## The answers at a glance\n", "Computed from this report's own tables (sections below).\n",
             *[f"- {line}" for line in lines], ""]

@@ -5,7 +5,7 @@ import numpy as np
 import pandas
 import pytest
 
-from analysis import lattice, periodic_check, periodic_report, wall_effect
+from analysis import lattice, periodic_check, periodic_report, report_summary, wall_effect
 from analysis.cases import expand_sweep
 from analysis.write_roots import allow_root
 
@@ -132,3 +132,29 @@ def test_stress_history_names_packings_prepared_above_their_first_level():
     assert "the 1 periodic runs are loaded monotonically" in text and "up to 10 MPa" in text and "none above" in text
     sidecar["packing_preparation"] = {"preparation_stress_pa": 1e6}  # grown to 1 MPa, then unloaded to 0.1 MPa
     assert "1 of them prepared above it" in periodic_check.stress_history_sentence([(table, sidecar)])
+
+
+def test_stress_history_says_how_each_packing_was_prepared():
+    grown, minimised = (random_run(300, seed, "periodic", 0.637, 6.0, lambda s: 1e4 * s ** 0.4, "packing_wall_effect")
+                        for seed in (1, 2))
+    grown[1]["packing_preparation"] = {"preparation_stress_pa": 1e5, "compaction": "growth"}
+    minimised[1]["packing_preparation"] = {"preparation_stress_pa": 1e5, "compaction": "enthalpy_minimisation"}
+    text = periodic_check.stress_history_sentence([grown, minimised])
+    assert "2 random packings were prepared at their first level (1 by growth, 1 by enthalpy minimisation)" in text
+
+
+def test_first_screen_gives_the_wall_effect_and_the_jamming_check_where_they_ran():
+    """report_summary.bulk_lines: the seed-paired wall effect and the jamming verdicts, computed from the runs; no line
+    where no wall-effect run is in the results (every other target keeps its first screen)."""
+    runs = []
+    for seed in (1, 2, 3):
+        runs.append(random_run(300, seed, "periodic", 0.637, 6.0, lambda s: 1e4 * s ** 0.4, "packing_wall_effect"))
+        runs.append(random_run(300, seed, "walls", 0.56, 5.3, lambda s: 0.9e4 * s ** 0.4, "packing_wall_effect"))
+    walls, jamming = report_summary.bulk_lines(runs)
+    assert walls.startswith("Walls against the bulk") and "K_walls/K_periodic = 0.900" in walls
+    assert "N = 300 (3 seeds): φ_J = 0.6370 (within 0.005 of 0.639)" in jamming
+    assert report_summary.bulk_lines([run for run in runs if run[1]["case"]["packing"]["boundary"] == "walls"]
+                                     )[0].startswith("Walls against the bulk")
+    other = [(table, {**sidecar, "case_name": "packing_random_mono_hertz"}) for table, sidecar in runs
+             if sidecar["case"]["packing"]["boundary"] == "walls"]
+    assert report_summary.bulk_lines(other) == []
