@@ -6,7 +6,8 @@
 #   sh benchmarks/enthalpy_preparation.sh [BOUNDARY [N [RUNS]]]      (walls | periodic; default periodic 1000 1)
 #
 # A: cases/large/packing_wall_effect.toml's packing (random mono Hertz, G = 29 GPa, nu = 0.2, seed 1, 0.1-10 MPa,
-# 5 levels) with both minimisation settings; B: the same case as shipped (growth, then the controller). One thread
+# 5 levels) with both minimisation settings, as shipped; B: the same case with the defaults (growth, then the servo or
+# the cell's controller). One thread
 # each; farm-bench alternates A B and gives the ratio pair by pair. Results: benchmarks/results/enthalpy_preparation_notes.md.
 set -eu
 boundary=${1:-periodic}
@@ -16,6 +17,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 base=cases/large/packing_wall_effect.toml
 sed -e '/^\[sweep\]/,$d' -e "s/^n_grains = .*/n_grains = $grains/" -e "s/^boundary = .*/boundary = \"$boundary\"/" \
+    -e '/^compaction = /d' -e '/^level_approach = /d' \
     -e 's/^name = .*/name = "growth_servo"/' "$base" > "$work/growth_servo.toml"
 sed -e 's/^name = .*/name = "enthalpy_minimisation"/' \
     -e 's/^\[packing\]/[packing]\ncompaction = "enthalpy_minimisation"/' \
