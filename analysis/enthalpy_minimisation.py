@@ -171,7 +171,7 @@ WALLS_FREE = np.eye(6)
 
 class WalledHertzEnthalpy:
     """H(z) = U + p (V - V0) and its gradient for frictionless Hertz spheres in six rigid frictionless walls, the
-    unknowns z = (x (3n), q (k)), the walls' inner faces w = w0 + basis^T q, V = prod (w+ - w-). A sphere touches a
+    unknowns z = (x (3n), q (k)), the walls' inner faces w = w0 + basis^T q / N^(1/3), V = prod (w+ - w-). A sphere touches a
     wall with the overlap R - |x_a - w|, the Hertz law of a sphere on a rigid plane (R* = R, E* = E / (1 - nu^2));
     at the minimum each wall carries p times its face's area, as the walls' stress servo holds it."""
 
@@ -181,14 +181,22 @@ class WalledHertzEnthalpy:
         self.wall_basis = wall_basis
         self.count = len(radii)
         self.largest_radius = float(np.max(radii))
-        self.volume0 = float(np.prod(self.walls[1::2] - self.walls[0::2]))
+        # a wall is pressed by ~N^(2/3) grains, so its curvature is ~N^(2/3) a grain's: its unknown is its move times
+        # N^(1/3), which puts both on one scale for L-BFGS-B (N = 1000 walls: 105 k iterations unscaled)
+        self.wall_scale = float(self.count) ** (1.0 / 3.0)
+        self.lengths0 = self.walls[1::2] - self.walls[0::2]
+        self.volume0 = float(np.prod(self.lengths0))
         self.wall_coefficient = hertz.force_coefficient(radii, 1.0, poisson)
         self._pairs: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self.pair_builds = 0
 
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions (n, 3) and the six wall coordinates."""
-        return z[:3 * self.count].reshape(self.count, 3), self.walls + self.wall_basis.T @ z[3 * self.count:]
+        return z[:3 * self.count].reshape(self.count, 3), self.walls + self.wall_moves(z)
+
+    def wall_moves(self, z: np.ndarray) -> np.ndarray:
+        """(6,) the walls' moves from their start, basis^T q / N^(1/3)."""
+        return self.wall_basis.T @ z[3 * self.count:] / self.wall_scale
 
     def pairs(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if self._pairs is not None and np.abs(positions - self._pairs[0]).max() < 0.25 * PAIR_SKIN * \
@@ -230,13 +238,18 @@ class WalledHertzEnthalpy:
         # a wall pushes its grain inwards: dU/dx_a = F (sign of the wall's side); dU/dw = -F x the same sign
         push = found["wall_force"] * WALL_SIDES[found["wall"]]
         np.add.at(gradient_positions, (found["wall_grain"], WALL_AXES[found["wall"]]), push)
-        walls = found["walls"]
-        lengths = walls[1::2] - walls[0::2]
+        moves = self.wall_moves(z)
+        stretches = (moves[1::2] - moves[0::2]) / self.lengths0
+        lengths = self.lengths0 * (1.0 + stretches)
         volume = float(np.prod(lengths))
+        # V - V0 from the walls' moves, not as a difference of products: its changes near the minimum (~1e-20 of
+        # E R^3) are far below the round-off of p V (2e-18 at N = 1000), where the line search then failed
+        volume_change = self.volume0 * float(np.expm1(np.sum(np.log1p(stretches))))
         areas = np.repeat(volume / lengths, 2) * WALL_SIDES  # dV/dw
         gradient_walls = -np.bincount(found["wall"], push, 6) + self.pressure * areas
-        value = float(np.sum(found["energy"]) + np.sum(found["wall_energy"])) + self.pressure * (volume - self.volume0)
-        return value, np.concatenate([gradient_positions.ravel(), self.wall_basis @ gradient_walls])
+        value = float(np.sum(found["energy"]) + np.sum(found["wall_energy"])) + self.pressure * volume_change
+        return value, np.concatenate([gradient_positions.ravel(),
+                                      self.wall_basis @ gradient_walls / self.wall_scale])
 
 
 def contact_stress(found: dict[str, np.ndarray], volume: float) -> np.ndarray:
