@@ -173,7 +173,7 @@ SIZE_SERIES_STRESS_PA = (1.0e5, 1.0e7)  # the levels every size-series source ha
 def size_series(results) -> pandas.DataFrame:
     """K0 and n against N for random mono Hertz packings at nu = 0.2, fitted on the same levels for every N.
 
-    Sources: cases/large/packing_size_series.toml (seed 1, 0.1-10 MPa) and the seed-spread Hertz runs (seeds
+    Sources: cases/large/packing_size_series.toml (seed 11, 0.1-10 MPa) and the seed-spread Hertz runs (seeds
     1-4, 0.1-100 MPa, whose first five levels are the same 0.1-10 MPa grid); a (N, seed) pair present in both
     is the same packing and counted once. Per N: the mean over seeds and, with several seeds, the standard
     deviation of n between them."""

@@ -53,7 +53,8 @@ def probe(collapses: int, tolerance: float) -> dict:
     loading.equilibrate = fake_equilibrate(collapses)
     recording.state_problem = lambda scene, state: None  # the fake box holds no grains to check
     scene = SimpleNamespace(equilibrium=SimpleNamespace(probe_repeat_tolerance=tolerance), periodic=False,
-                            run=SimpleNamespace(loading=SimpleNamespace(probe_relative_size=DELTA)))
+                            run=SimpleNamespace(loading=SimpleNamespace(probe_relative_size=DELTA),
+                                                numerics=SimpleNamespace(level_approach="servo")))
     result = loading.probe_level(scene, TARGET_PA)
     return {"bulk_modulus_pa": result.probe_bulk_modulus_pa, "repeats": result.repeats, "steps": result.steps,
             "mismatch": result.half_modulus_mismatch, "elastic": result.is_elastic(tolerance, DELTA)}
