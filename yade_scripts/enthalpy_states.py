@@ -84,7 +84,7 @@ def _materials(scene: Scene) -> tuple[float, float]:
     return scene.run.young_modulus_pa, scene.run.material.poisson_ratio
 
 
-def _applied(scene: Scene, minimum: Any, stress_pa: float, started: float) -> dict[str, Any]:
+def _applied(scene: Scene, minimum: Any, stress_pa: float) -> dict[str, Any]:
     """Write ``minimum`` into YADE (grains, and walls or cell), drop the contacts (the collider finds them again
     with the stiffness of this stress) and return the record of what was done."""
     if not minimum.converged:
@@ -101,8 +101,7 @@ def _applied(scene: Scene, minimum: Any, stress_pa: float, started: float) -> di
     if not scene.periodic:
         wall_contacts_with_the_law(scene)
     return {"minimisation_iterations": list(minimum.iterations), "minimisation_evaluations": minimum.evaluations,
-            "minimisation_force_residual": minimum.force_residual,
-            "minimisation_seconds": time.perf_counter() - started, "solid_fraction": minimum.solid_fraction}
+            "minimisation_force_residual": minimum.force_residual, "solid_fraction": minimum.solid_fraction}
 
 
 def minimise_gas(scene: Scene, stress_pa: float) -> dict[str, Any]:
@@ -119,7 +118,7 @@ def minimise_gas(scene: Scene, stress_pa: float) -> dict[str, Any]:
     else:
         half = wall_faces_m(scene)[1::2]
         minimum = minimise_walled_enthalpy(centres, scene.radii_m, half, young, poisson, stress_pa)
-    done = _applied(scene, minimum, stress_pa, started)
+    done = _applied(scene, minimum, stress_pa)
     return {"compaction": "enthalpy_minimisation", "growth_steps": 0, "compaction_steps": 0,
             "compaction_seconds": time.perf_counter() - started, "preparation_stress_pa": stress_pa,
             "preparation_friction_deg": scene.run.packing.preparation_friction_deg,
@@ -130,11 +129,10 @@ def relax_to_level(scene: Scene, stress_pa: float) -> dict[str, Any]:
     """The next level (``numerics.level_approach = "enthalpy_minimisation"``): from the scene's state, the nearest
     enthalpy minimum at ``stress_pa`` with the grains and the walls or the cell free (:func:`relax_in_cell`,
     :func:`relax_in_walls`). Returns the minimiser's record."""
-    started = time.perf_counter()
     centres = grain_positions_m(scene)
     young, poisson = _materials(scene)
     if scene.periodic:
         minimum = relax_in_cell(centres, scene.radii_m, matrix_of(O.cell.hSize), young, poisson, stress_pa)
     else:
         minimum = relax_in_walls(centres, scene.radii_m, wall_faces_m(scene), young, poisson, stress_pa)
-    return _applied(scene, minimum, stress_pa, started)
+    return _applied(scene, minimum, stress_pa)
