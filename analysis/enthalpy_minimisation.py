@@ -311,6 +311,13 @@ def relax_in_cell(centres_m: ArrayLike, radii_m: ArrayLike, cell_m: ArrayLike, y
     return _packing(shaping, result, compression, scale, young_pa, time.perf_counter() - started, force_tolerance)
 
 
+def _gas_stage(compression: optimize.OptimizeResult | None) -> tuple[int, int, bool, str]:
+    """(iterations, evaluations, success, message prefix) of the gas stage that a relaxation continues, if any."""
+    if compression is None:
+        return 0, 0, True, ""
+    return int(compression.nit), int(compression.nfev), bool(compression.success), f"{compression.message}; "
+
+
 def _tolerance(force_tolerance: float, pressure: float) -> float:
     """L-BFGS-B's gtol for a relative force residual (the mean contact force near jamming, scaled units)."""
     return force_tolerance * 4.0 * np.pi * pressure / NEAR_JAMMING_PHI_Z
@@ -325,8 +332,7 @@ def reached(force_residual: float, shear_ratio: float, pressure_error: float, fo
 def _packing(enthalpy: PeriodicHertzEnthalpy, result: optimize.OptimizeResult,
              compression: optimize.OptimizeResult | None, scale: float, young_pa: float,
              seconds: float, force_tolerance: float) -> MinimisedPacking:
-    before = (0, 0, True, "") if compression is None else (int(compression.nit), int(compression.nfev),
-                                                           bool(compression.success), f"{compression.message}; ")
+    before = _gas_stage(compression)
     found = enthalpy.contacts(result.x)
     positions, deformation = enthalpy.unpack(result.x)
     cell = deformation @ enthalpy.reference_cell
@@ -411,8 +417,7 @@ def relax_in_walls(centres_m: ArrayLike, radii_m: ArrayLike, walls_m: ArrayLike,
                                WALLS_FREE)
     start = np.concatenate([(np.asarray(centres_m, dtype=float) / scale).ravel(), np.zeros(6)])
     second = _minimise(free, start, _tolerance(force_tolerance, pressure), max_iterations)
-    before = (0, 0, True, "") if compression is None else (int(compression.nit), int(compression.nfev),
-                                                           bool(compression.success), f"{compression.message}; ")
+    before = _gas_stage(compression)
     found = free.contacts(second.x)
     positions, walls = free.unpack(second.x)
     lengths = walls[1::2] - walls[0::2]
