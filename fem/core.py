@@ -27,9 +27,11 @@ PENALTY_FACTOR = 1.0e4
 # The penalty's kink at g = 0 is rounded over a width of this fraction of the peak penetration,
 # which keeps Newton from cycling between contact sets (see smoothed_positive_part).
 SMOOTHING_FRACTION = 0.1
-MATERIALS = ("neo_hookean", "hencky", "cauchy_log_strain", "linear")
+MATERIALS = ("neo_hookean", "hencky", "cauchy_log_strain", "jaumann", "linear")
 MATERIAL = "neo_hookean"  # the study's; the others are the material-model candidates (docs/fem.md)
 STRESS_MATERIALS = ("hencky", "cauchy_log_strain")  # given by their first Piola stress, not by an energy
+# given by a stress update from the last converged state (a rate form): solved along one load path on one mesh
+RATE_MATERIALS = ("jaumann",)
 FORMULATIONS = ("displacement", "mixed")
 # "mixed": P2 displacements + P1 pressure (Taylor-Hood), neo-Hookean only: the volumetric-locking candidate
 FORMULATION = "displacement"
@@ -131,6 +133,37 @@ def cauchy_log_strain_first_piola(deformation_gradient, shear_pa: float, poisson
     import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
 
     return ufl.det(deformation_gradient) * hencky_first_piola(deformation_gradient, shear_pa, poisson)
+
+
+def jaumann_cauchy_stress(deformation_gradient, previous_gradient, previous_stress, shear_pa: float,
+                           poisson: float):
+    """sigma_n+1 = Q sigma_n Q^T + lambda tr(d) I + 2G d [Pa]: one increment of hypoelastic Hooke's law on the
+    Jaumann rate of the Cauchy stress, sigma_J = D : D_rate, integrated by Hughes & Winget (1980, Int. J. Numer.
+    Meth. Eng. 15, 1862-1867), the incrementally objective midpoint rule Abaqus/Standard's solid elements use for
+    *Elastic under NLGEOM (Abaqus Theory Manual 6.6, secs. 1.5.3 and 3.2).
+
+    With F_n, F_n+1 the deformation gradients of the last converged state and of this one, the increment's
+    displacement gradient on the midpoint configuration is L = (F_n+1 - F_n) F_mid^-1, F_mid = (F_n + F_n+1)/2;
+    d = sym L is the strain increment, w = skew L the spin increment, Q = (I - w/2)^-1 (I + w/2) the rotation it
+    carries sigma_n by. Along a path whose principal axes do not turn, the sum of the d is ln V to second order in
+    the step, so the result is the Cauchy-log-strain law (cauchy_log_strain_first_piola); where the axes turn (the
+    contact edge) the two part, and the rate form's stress depends on the path."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    identity = ufl.Identity(deformation_gradient.ufl_shape[0])
+    midpoint = 0.5 * (deformation_gradient + previous_gradient)
+    increment = (deformation_gradient - previous_gradient) * ufl.inv(midpoint)
+    strain, spin = ufl.sym(increment), ufl.skew(increment)
+    rotation = ufl.inv(identity - 0.5 * spin) * (identity + 0.5 * spin)
+    return (rotation * previous_stress * rotation.T + lame_lambda(shear_pa, poisson) * ufl.tr(strain) * identity
+            + 2.0 * shear_pa * strain)
+
+
+def cauchy_to_first_piola(deformation_gradient, cauchy_stress):
+    """P = J sigma F^-T [Pa]: the first Piola stress of a Cauchy stress (Nanson's relation)."""
+    import ufl  # lazy: heavy and optional, fem/ imports without FEniCSx
+
+    return ufl.det(deformation_gradient) * cauchy_stress * ufl.inv(deformation_gradient).T
 
 
 def neo_hookean_mixed_energy(deformation_gradient, pressure, shear_pa: float, poisson: float):
