@@ -28,7 +28,7 @@ import fem  # noqa: F401
 from analysis import single_grain
 from analysis.contact.hertz import young_modulus
 from analysis.contact.law import make_law
-from fem import core, mesh as fmesh
+from fem import core, mesh as fmesh, rate_history
 
 DEFAULT_PROBE_APPROACH = 0.01
 # Penalty continuation from rest (fractions of the full penalty), tried in order until Newton
@@ -119,6 +119,7 @@ class OctantModel:
         from petsc4py import PETSc
 
         self.radius = radius_m
+        self.history = None  # RateHistory of a rate material (core.RATE_MATERIALS), else None
         self.young = float(young_modulus(shear_pa, poisson))
         self.spec = spec
         msh, facet_tags = fmesh.octant(spec)
@@ -155,6 +156,14 @@ class OctantModel:
             deformation = ufl.Identity(3) + ufl.grad(u)
             energy = core.neo_hookean_mixed_energy(deformation, ufl.split(state)[1], shear_pa, poisson) * dx
             residual = ufl.derivative(energy + contact_energy, state, test)
+        elif core.MATERIAL in core.RATE_MATERIALS:
+            energy = None
+            dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": core.VOLUME_QUADRATURE_DEGREE,
+                                                         "quadrature_scheme": "default"})
+            self.history = rate_history.RateHistory(msh, V, state, shear_pa, poisson)
+            deformation = ufl.Identity(3) + ufl.grad(state)
+            residual = (ufl.inner(core.cauchy_to_first_piola(deformation, self.history.stress_expression), ufl.grad(test))
+                        * dx + ufl.derivative(contact_energy, state, test))
         else:
             energy = None
             residual = (core.elastic_residual(state, test, ufl.Identity(3) + ufl.grad(state), 1.0, dx, shear_pa,
@@ -191,6 +200,19 @@ class OctantModel:
         side = 2.0 * (self.radius - approach_m)
         return ProbeState(approach_m, force, plate_forces, force / side ** 2, side ** 3,
                           newton.iterations, newton.residual_norm)
+
+    def restore(self, displacement: np.ndarray, approach_m: float) -> None:
+        """Go back to a state this model solved before (its displacement values and approach), e.g. to retry a
+        load increment that did not converge in smaller steps (fem.load_path)."""
+        self.u.x.array[:] = displacement
+        self.u.x.scatter_forward()
+        self._approach = approach_m
+
+    def commit(self) -> None:
+        """Accept the current solution as the last converged state of the load path (a rate material's stress
+        and deformation are updated from it; nothing to keep for the others)."""
+        if self.history is not None:
+            self.history.commit()
 
     def _solve_from_rest(self, force_scale_n, relative_tolerance, width):
         """First solve on this mesh, from u = 0: penalty continuation (soft -> full stiffness),

@@ -3,7 +3,7 @@
     /usr/bin/python3 -m fem.run --study                 # six nu, both ranges -> reference/fem_package/
     /usr/bin/python3 -m fem.run --case cases/X.toml [--nu 0.2] [--levels 5] [--material hencky] [--formulation mixed]
                                                         [--penalty-factor 1e3] [--far-size-fraction 0.1]
-                                                        [--range 1] [--out DIR]
+                                                        [--range 1] [--one-mesh [--substeps 2]] [--out DIR]
     /usr/bin/python3 -m fem.run --uniaxial [--nu 0.2 ...] [--out DIR]   # F, U(R) vs strain 0-5 %
 
 Run it single-threaded and niced: OMP_NUM_THREADS=1 nice -n 10 /usr/bin/python3 -m fem.run ...
@@ -25,7 +25,7 @@ from analysis.fitting import fit_power_law
 from analysis.records import LEVEL_COLUMNS, git_commit, write_json_atomic, write_rows_atomic
 from analysis.reference import PACKAGE_FEM_DIR
 from analysis.write_roots import allow_root
-from fem import core, isotropic, mesh as fmesh, uniaxial
+from fem import core, isotropic, load_path, mesh as fmesh, uniaxial
 from fem.provenance import run_provenance
 
 STUDY_CASE = fem.REPOSITORY_ROOT / "cases" / "fem" / "single_grain.toml"
@@ -51,11 +51,22 @@ def fem_settings(elements_per_contact_radius: float, probe_approach: float) -> d
             "probe_approach": probe_approach}
 
 
+def path_settings(one_mesh: bool, substeps: int) -> dict:
+    """The sidecar's record of how the levels were reached: one mesh per range along one load path, or not."""
+    if not one_mesh:
+        return {"mesh_per": "level"}
+    return {"mesh_per": "range", "substeps_per_level": substeps, "zone_margin": load_path.ZONE_MARGIN,
+            "lead_in_start_fraction": load_path.LEAD_IN_START_FRACTION, "lead_in_steps": load_path.LEAD_IN_STEPS}
+
+
 def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh.ELEMENTS_PER_CONTACT_RADIUS,
                   probe_approach: float = 0.0, levels_override: int | None = None,
-                  only_ranges: list[int] | None = None,
+                  only_ranges: list[int] | None = None, one_mesh: bool = False, substeps: int = 1,
                   log=print) -> Path:
-    """Every level of every range of one Run; writes <out>/<run_id>.csv and .json, returns the CSV path."""
+    """Every level of every range of one Run; writes <out>/<run_id>.csv and .json, returns the CSV path.
+
+    ``one_mesh``: each range on one mesh along one load path (fem.load_path, the paper's way and the rate
+    material's), each level reached in ``substeps`` increments; otherwise every level meshed afresh (the study)."""
     start = time.perf_counter()
     config = copy.deepcopy(run.config)  # the sidecar's case: the level count as run
     ranges = run.loading.ranges
@@ -74,16 +85,20 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
         guess = None
         range_rows = []
         levels = stress_range.levels_pa()
+        path = (load_path.run_range(radius, shear, nu, list(levels), elements_per_contact_radius,
+                                    fmesh.FAR_SIZE_FRACTION, substeps, core.PENALTY_FACTOR, log) if one_mesh else None)
         for level_index, target in enumerate(levels):
             try:
-                level = isotropic.run_level(radius, shear, nu, target, approach_guess_m=guess,
-                                            elements_per_contact_radius=elements_per_contact_radius,
-                                            probe_approach=probe_approach, penalty_factor=core.PENALTY_FACTOR,
-                                            far_size_fraction=fmesh.FAR_SIZE_FRACTION)
+                level = next(path) if one_mesh else isotropic.run_level(
+                    radius, shear, nu, target, approach_guess_m=guess,
+                    elements_per_contact_radius=elements_per_contact_radius, probe_approach=probe_approach,
+                    penalty_factor=core.PENALTY_FACTOR, far_size_fraction=fmesh.FAR_SIZE_FRACTION)
             except RuntimeError as error:  # recorded in the sidecar; the fit uses the levels that converged
                 failures.append({"range_index": range_index, "level_index": level_index, "sigma_target_pa": target,
                                  "error": str(error)})
                 log(f"{run.run_id} range {range_index} level {level_index}: FAILED {error}")
+                if one_mesh:  # a load path cannot skip a state: the range ends here
+                    break
                 continue
             row = {"run_id": run.run_id, "packing": "single_grain", "law": core.material_label(),
                    "poisson_ratio": nu, "range_index": range_index, "level_index": level_index,
@@ -120,8 +135,8 @@ def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh
     csv_path = out_dir / f"{run.run_id}.csv"
     write_rows_atomic(csv_path, rows, LEVEL_COLUMNS)
     write_json_atomic(csv_path.with_suffix(".json"), {
-        "run_id": run.run_id, "case": config, "case_source": run.source, "fem": fem_settings(
-            elements_per_contact_radius, probe_approach), "fits": fits, "meshes": meshes, "failed_levels": failures,
+        "run_id": run.run_id, "case": config, "case_source": run.source, "fem": {**fem_settings(
+            elements_per_contact_radius, probe_approach), **path_settings(one_mesh, substeps)}, "fits": fits, "meshes": meshes, "failed_levels": failures,
         "versions": core.versions(), "git": run_provenance(git_commit()), "wall_seconds": time.perf_counter() - start,
         "columns_note": "steps = Newton iterations; law_residual = final Newton residual norm / (sigma_target R^2); "
                         "probe_* empty when K0 is the exact tangent of the discrete problem"})
@@ -148,6 +163,9 @@ def main(argv=None) -> int:
                         help=f"element size far from the contacts / R (default {fmesh.FAR_SIZE_FRACTION:g})")
     parser.add_argument("--range", type=int, action="append", dest="ranges",
                         help="only these stress ranges of the case, by index (repeatable; default: all)")
+    parser.add_argument("--one-mesh", action="store_true",
+                        help="each stress range on one mesh along one load path (the paper's; needed by jaumann)")
+    parser.add_argument("--substeps", type=int, default=1, help="with --one-mesh: increments from level to level")
     parser.add_argument("--out", type=Path, help="output directory (default: reference/fem_package/ for --study "
                                                  "and --uniaxial, else the case's outputs.directory)")
     args = parser.parse_args(argv)
@@ -155,6 +173,12 @@ def main(argv=None) -> int:
     core.FORMULATION = args.formulation
     core.PENALTY_FACTOR = args.penalty_factor
     fmesh.FAR_SIZE_FRACTION = args.far_size_fraction
+    if args.material in core.RATE_MATERIALS and not args.one_mesh:
+        parser.error(f"--material {args.material} is a rate form: it needs --one-mesh (one load path)")
+    if args.material in core.RATE_MATERIALS and args.uniaxial:
+        parser.error(f"--material {args.material} is not written for the axisymmetric --uniaxial model")
+    if args.substeps < 1:
+        parser.error("--substeps must be at least 1")
     if args.formulation == "mixed" and args.material != "neo_hookean":
         parser.error("--formulation mixed is written for --material neo_hookean only")
     if args.out:
@@ -172,7 +196,7 @@ def main(argv=None) -> int:
             continue
         out = args.out or (PACKAGE_FEM_DIR if args.study else fem.REPOSITORY_ROOT / run.outputs.directory)
         path = run_isotropic(run, out, args.elements_per_contact_radius, args.probe_approach, args.levels,
-                             args.ranges, log=lambda text: print(text, flush=True))
+                             args.ranges, args.one_mesh, args.substeps, log=lambda text: print(text, flush=True))
         print(f"wrote {path}", flush=True)
     return 0
 
