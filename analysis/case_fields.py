@@ -150,6 +150,14 @@ NUMERICS_FIELDS: dict[str, Field] = {
                                  "nu = 0.49 and damping 0.2 settle every level to 200 MPa "
                                  "(benchmarks/results/packing_performance_notes.md).",
                                  check=in_interval(0.0, 1.0e3), applies_to=("random",)),
+    "light_contact_period": Field(int, 1, "steps",
+                                  "Steps between runs of the light-contact hook (numerics.light_contact_ratio > 0): "
+                                  "the PyRunner's iterPeriod. 1: the light contacts get the coupled law every step "
+                                  "(the default, what the YADE coupling check holds to 5e-6); larger values refit "
+                                  "them less often to save the hook's Python cost, the contacts keeping their "
+                                  "two-constant form in between (benchmarks/results/packing_performance_notes.md).",
+                                  check=lambda v: None if 1 <= v <= 1000 else "must be in [1, 1000]",
+                                  applies_to=("random",)),
     "level_approach": Field(str, "servo", "-",
                             "Random packings: how a level's equilibrium is reached from the last one. "
                             "servo: the wall servo or the cell's controller alone (strain_jump: walls only). strain_jump: first the walls' and grains' motion that the last "

@@ -175,7 +175,8 @@ def engines(run: Run, recipe: Recipe, adapter: LawAdapter, grain_count: int, ser
     """The engine list, in YADE's order: reset forces, (collide), interact, (hooks), (time step), servo, integrate."""
     loop = interaction_loop(sphere_pairs=grain_count > 1, never_erase=recipe.explicit_contacts,
                             include_adhesion=adapter.force_offsets)
-    hooks = (law_hooks(adapter) if recipe.tangent_hook else []) + light_contact_hooks(adapter)
+    hooks = (law_hooks(adapter) if recipe.tangent_hook else []) + light_contact_hooks(
+        adapter, run.numerics.light_contact_period)
     return [ForceResetter(), *([collider()] if recipe.collider else []), loop, *hooks,
             *([stepper] if stepper is not None else []), servo, newton_integrator(run.numerics.damping)]
 
@@ -206,8 +207,8 @@ def build_periodic_scene(run: Run, recipe: Recipe, progress: Progress) -> Scene:
         stepper = stiffness_timestepper(exponent, start_dt, run.packing.density_scaling)
     loop = interaction_loop(sphere_pairs=True, never_erase=False, include_adhesion=adapter.force_offsets)
     O.engines = [ForceResetter(), cell.periodic_collider(not recipe.compaction, float(np.max(grains.radii_m))), loop,
-                 *light_contact_hooks(adapter), *([stepper] if stepper is not None else []), controller,
-                 newton_integrator(run.numerics.damping)]
+                 *light_contact_hooks(adapter, run.numerics.light_contact_period),
+                 *([stepper] if stepper is not None else []), controller, newton_integrator(run.numerics.damping)]
     O.dt = start_dt * run.numerics.timestep_factor
     scene = Scene(run, law, grain_ids, [], 0.0, controller, adapter, float(np.max(grains.radii_m)),
                   equilibrium_test(run, recipe), radii_m=grains.radii_m, radius_by_body=adapter.radius_by_body,

@@ -183,13 +183,15 @@ def law_hooks(adapter: LawAdapter) -> list:
     return [PyRunner(command="impose_wall_tangent_stiffness()", iterPeriod=1, label="law_tangent_hook")]
 
 
-def light_contact_hooks(adapter: LawAdapter) -> list:
-    """The per-step hook of lateral-extension laws in random packings (LawAdapter.reimpose_light_contacts), only where
-    the adapter remembers light contacts (``light_contact_ratio`` > 0); published in ``__main__`` as law_hooks does."""
+def light_contact_hooks(adapter: LawAdapter, period: int = 1) -> list:
+    """The light-contact hook of lateral-extension laws in random packings (LawAdapter.reimpose_light_contacts), only
+    where the adapter remembers light contacts (``light_contact_ratio`` > 0); published in ``__main__`` as law_hooks
+    does. It runs every ``period`` steps (numerics.light_contact_period): every step refits the light contacts to the
+    coupled law at each step's overlaps, a longer period trades that for less Python per step."""
     if adapter.light_contact_ratio <= 0:
         return []
     __main__.reimpose_light_contacts = adapter.reimpose_light_contacts
-    return [PyRunner(command="reimpose_light_contacts()", iterPeriod=1, label="light_contact_hook")]
+    return [PyRunner(command="reimpose_light_contacts()", iterPeriod=period, label="light_contact_hook")]
 
 
 def law_timestep(run: Run, law: ContactLaw, radii_m: np.ndarray, force_n: float, partner_radius_m: float,
