@@ -382,19 +382,21 @@ def test_rough_law_in_a_random_packing_obeys_the_law_at_light_damping(run_case, 
     assert fit_power_law(stress, rough_k0).exponent > fit_power_law(stress, hertz_k0).exponent + 0.05
 
 
-@pytest.mark.parametrize("tangent", ["pair", "proportional_loading"])
-def test_lateral_coupling_uses_the_contact_geometry_and_reaches_its_fixed_point(run_yade, tmp_path, tangent):
+@pytest.mark.parametrize("tangent, period", [("pair", 1), ("proportional_loading", 1), ("pair", 10)])
+def test_lateral_coupling_uses_the_contact_geometry_and_reaches_its_fixed_point(run_yade, tmp_path, tangent, period):
     """The adapter takes contact normals from the body positions (not a Vector3 read per interaction): they
     equal YADE's ScGeom normals up to one step's motion, so the lateral-extension offsets do too; and after an
     update the forces YADE carries (kno u^1.5 - adhesionForce) are the coupled law's fixed point
-    F = F_law(u + L(F)), evaluated independently from analysis.contact with the ScGeom normals."""
+    F = F_law(u + L(F)), evaluated independently from analysis.contact with the ScGeom normals. The light-contact
+    hook's PyRunner runs every numerics.light_contact_period steps (its iterPeriod is the knob)."""
     case = tmp_path / "random_lateral.toml"
     case.write_text((SMOKE / "packing_random_smoke.toml").read_text()
                     .replace('base = "hertz"', LAWS["tatara+lateral_extension"])
                     .replace("unbalanced_force_tolerance = 1.0e-3", "unbalanced_force_tolerance = 3.0e-3")
                     .replace("law_residual_tolerance = 1.0e-4", "law_residual_tolerance = 1.0e-3")
                     .replace("check_interval = 50", f'check_interval = 50\nlateral_extension_tangent = "{tangent}"\n'
-                                                    "light_contact_ratio = 0.05"))
+                                                    "light_contact_ratio = 0.05\n"
+                                                    f"light_contact_period = {period}"))
     out = tmp_path / "lateral_coupling.json"
     run_yade(Path(__file__).parent / "yade_checks" / "lateral_coupling.py", case, out)
     result = json.loads(out.read_text())
@@ -414,7 +416,13 @@ def test_lateral_coupling_uses_the_contact_geometry_and_reaches_its_fixed_point(
     # second order about the update's overlap, the normals held); without the hook their constants are 7e-5 off it
     assert result["light_contacts"] > 0 and result["light_ratio"] == 0.05
     assert result["light_offset_to_overlap_min"] > 0.05
-    assert result["light_rel_diff_max"] < 5e-6
+    assert result["light_period"] == period and len(result["light_rel_diff_by_step"]) == period
+    if period == 1:
+        assert result["light_rel_diff_max"] < 5e-6
+    else:  # once in the period the hook refits them as at period 1 (1.6e-7); in the other steps they are off by
+        # up to 6.4e-5, the unhooked error's size (benchmarks/results/packing_performance_notes.md, 2026-12-24)
+        assert min(result["light_rel_diff_by_step"]) < 5e-6
+        assert result["light_rel_diff_max"] < 5e-4
 
 
 def test_poisson_corrected_random_packing_settles_at_the_hertz_damping(run_case):

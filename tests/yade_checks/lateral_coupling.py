@@ -9,9 +9,11 @@ Equilibrates the case's packing (Tatara + lateral extension) at 1 MPa, then reco
 (2) after one more law update, how far the forces YADE now carries, kno u^1.5 - adhesionForce, are from the
     coupled law's fixed point F = F_law(u + L(F)), evaluated independently with analysis.contact, and how far
     the tangent they carry until the next update is from the one numerics.lateral_extension_tangent asks for;
-(3) after one more step (its light-contact hook re-imposes the contacts with L > numerics.light_contact_ratio u),
-    how far the light contacts' kno u^1.5 - adhesionForce at their new overlap is from F_law(u + L), L from the
-    forces YADE carries at every contact after that step (analysis.contact, ScGeom normals).
+(3) after each of the next numerics.light_contact_period steps (the light-contact hook, a PyRunner whose iterPeriod
+    is recorded, re-imposes the contacts with L > numerics.light_contact_ratio u once in them; every step at the
+    default period 1), how far the light contacts' kno u^1.5 - adhesionForce at their new overlap is from
+    F_law(u + L), L from the forces YADE carries at every contact after that step (analysis.contact, ScGeom
+    normals): the largest over the steps, so a longer period shows the drift between the hook's runs.
 """
 import json
 import sys
@@ -33,16 +35,15 @@ def geometric_normals(adapter) -> np.ndarray:
     return np.array([[float(c) for c in interaction.geom.normal] for interaction in adapter.governed_interactions()])
 
 
-def light_contact_check(adapter) -> dict:
-    """(3) of the module docstring: one step after an update, the light contacts against the coupled law."""
+def light_contact_hook_period() -> int:
+    """The iterPeriod of the scene's light-contact hook (yade_scripts.scene.light_contact_hooks), 0 without one."""
+    return next((int(engine.iterPeriod) for engine in O.engines if engine.label == "light_contact_hook"), 0)
+
+
+def light_contact_errors(adapter) -> np.ndarray:
+    """Each remembered light contact's carried force kno u^1.5 - adhesionForce against F_law(u + L) now, relative, L
+    from the forces YADE carries at every contact (ScGeom normals)."""
     remembered = adapter.light_contacts
-    ratio_at_update = remembered.offsets_m / np.array([float(i.geom.penetrationDepth) for i in remembered.interactions])
-    # move the grains of the light contacts by 2 % of their overlap, so the step changes their law forces (unhooked,
-    # their constants would then be off the law by ~3 % of the force)
-    for interaction in remembered.interactions:
-        grain = O.bodies[interaction.id2 if adapter.is_wall[interaction.id1] else interaction.id1]
-        grain.state.pos = grain.state.pos + Vector3(0.02 * float(interaction.geom.penetrationDepth), 0.0, 0.0)
-    O.step()  # the InteractionLoop, then the light-contact hook at the overlaps of this step
     interactions = adapter.governed_interactions()
     forces = np.array([float(i.phys.normalForce.norm()) for i in interactions])
     ids = np.array([(i.id1, i.id2) for i in interactions])
@@ -64,10 +65,27 @@ def light_contact_check(adapter) -> dict:
         carried.append(float(interaction.phys.kno) * overlap ** 1.5 - float(interaction.phys.adhesionForce))
         law_overlap = overlap + offsets[position[(int(first), int(second))]]
         expected.append(float(adapter.law.normal_force(law_overlap, radius, partner)))
-    carried, expected = np.array(carried), np.array(expected)
+    return np.abs(np.array(carried) / np.array(expected) - 1.0)
+
+
+def light_contact_check(adapter) -> dict:
+    """(3) of the module docstring: the light contacts against the coupled law after each step of one hook period
+    following an update."""
+    remembered = adapter.light_contacts
+    ratio_at_update = remembered.offsets_m / np.array([float(i.geom.penetrationDepth) for i in remembered.interactions])
+    # move the grains of the light contacts by 2 % of their overlap, so the step changes their law forces (unhooked,
+    # their constants would then be off the law by ~3 % of the force)
+    for interaction in remembered.interactions:
+        grain = O.bodies[interaction.id2 if adapter.is_wall[interaction.id1] else interaction.id1]
+        grain.state.pos = grain.state.pos + Vector3(0.02 * float(interaction.geom.penetrationDepth), 0.0, 0.0)
+    period = light_contact_hook_period()
+    worst = []
+    for _ in range(max(period, 1)):
+        O.step()  # the InteractionLoop, then (once in the period) the light-contact hook at this step's overlaps
+        worst.append(float(np.max(light_contact_errors(adapter))))
     return {"light_contacts": int(len(remembered.interactions)), "light_ratio": adapter.light_contact_ratio,
-            "light_offset_to_overlap_min": float(np.min(ratio_at_update)),
-            "light_rel_diff_max": float(np.max(np.abs(carried / expected - 1.0)))}
+            "light_period": period, "light_offset_to_overlap_min": float(np.min(ratio_at_update)),
+            "light_rel_diff_max": max(worst), "light_rel_diff_by_step": worst}
 
 
 def main(argv: list[str]) -> int:
