@@ -8,7 +8,7 @@
 # A: cases/large/packing_wall_effect.toml's packing (random mono Hertz, G = 29 GPa, nu = 0.2, seed 1, 0.1-10 MPa,
 # 5 levels) with both minimisation settings, as shipped; B: the same case with the defaults (growth, then the servo or
 # the cell's controller). One thread
-# each; farm-bench alternates A B and gives the ratio pair by pair. Results: benchmarks/results/enthalpy_preparation_notes.md.
+# each; benchmarks/paired_cpu_time.py alternates A B and gives the ratio pair by pair. Results: benchmarks/results/enthalpy_preparation_notes.md.
 set -eu
 boundary=${1:-periodic}
 grains=${2:-1000}
@@ -24,6 +24,6 @@ sed -e 's/^name = .*/name = "enthalpy_minimisation"/' \
     -e 's/^\[numerics\]/[numerics]\nlevel_approach = "enthalpy_minimisation"/' "$work/growth_servo.toml" \
     > "$work/enthalpy_minimisation.toml"
 export OMP_NUM_THREADS=1
-farm-bench -n "$runs" --warmup 0 --timeout 3600 \
+/usr/bin/python3 -m benchmarks.paired_cpu_time -n "$runs" --timeout 3600 \
     --vs "sh -c 'rm -rf $work/b; exec yade -n -x yade_scripts/run_case.py $work/growth_servo.toml --results-dir $work/b'" \
     -- sh -c "rm -rf $work/a; exec yade -n -x yade_scripts/run_case.py $work/enthalpy_minimisation.toml --results-dir $work/a"

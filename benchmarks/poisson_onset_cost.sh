@@ -8,7 +8,7 @@
 # LIGHT_CONTACT_PERIOD and CHECK_INTERVAL, when given, set numerics.light_contact_period and numerics.check_interval
 # in A only (B stays the Hertz twin as it is); without them A is the smoke case unchanged.
 # Every run writes into a fresh directory under $TMPDIR (a rerun must not resume); with POISSON_COST_KEEP=DIR the
-# runs' results are kept in DIR/a.<pid> and DIR/b.<pid> (to see whether every level settled). farm-bench alternates
+# runs' results are kept in DIR/a.<pid> and DIR/b.<pid> (to see whether every level settled). benchmarks/paired_cpu_time.py alternates
 # A B A B and gives the ratio pair by pair; quote its medians. Results: benchmarks/results/packing_performance_notes.md.
 set -eu
 runs=${1:-3}
@@ -30,6 +30,6 @@ if [ -n "$period$interval" ]; then
     [ -z "$interval" ] || sed -i -e '/^check_interval/d' -e "s/^\[numerics\]\$/[numerics]\ncheck_interval = $interval/" \
         "$poisson"
 fi
-farm-bench -n "$runs" --warmup 0 --timeout 1800 \
+/usr/bin/python3 -m benchmarks.paired_cpu_time -n "$runs" --timeout 1800 \
     --vs "sh -c 'exec yade -n -x yade_scripts/run_case.py $hertz --results-dir $keep/b.\$\$'" \
     -- sh -c "exec yade -n -x yade_scripts/run_case.py $poisson --results-dir $keep/a.\$\$"
