@@ -120,6 +120,7 @@ class OctantModel:
 
         self.radius = radius_m
         self.history = None  # RateHistory of a rate material (core.RATE_MATERIALS), else None
+        self.committed_displacement, self.committed_approach = None, 0.0  # the load path's last accepted state
         self.young = float(young_modulus(shear_pa, poisson))
         self.spec = spec
         msh, facet_tags = fmesh.octant(spec)
@@ -162,8 +163,8 @@ class OctantModel:
                                                          "quadrature_scheme": "default"})
             self.history = rate_history.RateHistory(msh, V, state, shear_pa, poisson)
             deformation = ufl.Identity(3) + ufl.grad(state)
-            residual = (ufl.inner(core.cauchy_to_first_piola(deformation, self.history.stress_expression), ufl.grad(test))
-                        * dx + ufl.derivative(contact_energy, state, test))
+            stress = core.cauchy_to_first_piola(deformation, self.history.stress_expression)
+            residual = ufl.inner(stress, ufl.grad(test)) * dx + ufl.derivative(contact_energy, state, test)
         else:
             energy = None
             residual = (core.elastic_residual(state, test, ufl.Identity(3) + ufl.grad(state), 1.0, dx, shear_pa,
@@ -201,18 +202,22 @@ class OctantModel:
         return ProbeState(approach_m, force, plate_forces, force / side ** 2, side ** 3,
                           newton.iterations, newton.residual_norm)
 
-    def restore(self, displacement: np.ndarray, approach_m: float) -> None:
-        """Go back to a state this model solved before (its displacement values and approach), e.g. to retry a
-        load increment that did not converge in smaller steps (fem.load_path)."""
-        self.u.x.array[:] = displacement
-        self.u.x.scatter_forward()
-        self._approach = approach_m
-
     def commit(self) -> None:
         """Accept the current solution as the last converged state of the load path (a rate material's stress
-        and deformation are updated from it; nothing to keep for the others)."""
+        and deformation are updated from it) and remember it, to come back to (:meth:`restore_committed`)."""
         if self.history is not None:
             self.history.commit()
+        self.committed_displacement = self.u.x.array.copy()
+        self.committed_approach = self._approach
+
+    def restore_committed(self) -> None:
+        """Back to the last committed state (rest if none), e.g. after a load increment that did not converge."""
+        if self.committed_displacement is None:
+            self.u.x.array[:] = 0.0
+        else:
+            self.u.x.array[:] = self.committed_displacement
+        self.u.x.scatter_forward()
+        self._approach = self.committed_approach
 
     def _solve_from_rest(self, force_scale_n, relative_tolerance, width):
         """First solve on this mesh, from u = 0: penalty continuation (soft -> full stiffness),

@@ -13,8 +13,10 @@ rest at LEAD_IN_START_FRACTION of the range's lowest stress and climbs by LEAD_I
 first level; every state of the lead-in and every level is reached from the one before in ``substeps``
 geometric steps of the approach. Each
 converged step is committed (OctantModel.commit); one that does not converge is retried from the last committed
-state as two half steps (at most CUTBACKS times nested), as Abaqus' automatic increments cut back. Each target is aimed with the last state's approach-to-Hertz ratio, as the study aims its
-levels. K0 at a level is the exact tangent of the discrete (incremental) problem there, as in the study.
+state as two half steps (at most CUTBACKS times nested), as Abaqus' automatic increments cut back, and a target
+no cutback reaches is aimed slightly further (AIM_NUDGE). Each target is aimed with the last state's
+approach-to-Hertz ratio, as the study aims its levels. K0 at a level is the exact tangent of the discrete
+(incremental) problem there, as in the study.
 """
 from __future__ import annotations
 
@@ -35,6 +37,10 @@ ZONE_MARGIN = 1.25  # the uniform fine zone reaches 1.25 Hertz contact radii at 
 LEAD_IN_START_FRACTION = 0.1
 LEAD_IN_STEPS = 6  # geometric steps in stress from there to the range's first level
 CUTBACKS = 3  # an increment that does not converge is retried as two halves, at most this many times nested
+# Newton can cycle between contact sets at one particular approach (a quadrature point at the contact edge), which
+# no cutback escapes: the step is then aimed AIM_NUDGE further, at most AIM_NUDGES times.
+AIM_NUDGE = 2.0e-3
+AIM_NUDGES = 2
 
 
 def range_mesh_spec(radius_m: float, young_pa: float, poisson: float, sigma_low_pa: float, sigma_high_pa: float,
@@ -53,21 +59,21 @@ def lead_in_stresses_pa(first_level_pa: float) -> list[float]:
     return list(np.geomspace(LEAD_IN_START_FRACTION * first_level_pa, first_level_pa, LEAD_IN_STEPS + 1)[:-1])
 
 
-def solve_increment(model: isotropic.OctantModel, start_m: float, end_m: float, force_scale_n: float,
+def solve_increment(model: isotropic.OctantModel, end_m: float, force_scale_n: float,
                     cutbacks: int = CUTBACKS) -> tuple[isotropic.ProbeState, int]:
-    """Move the plates from the committed approach ``start_m`` to ``end_m`` and commit; if Newton fails, go back
-    to the committed state and take two half steps (geometric), ``cutbacks`` more times at most. Returns the end
-    state and the Newton iterations spent (a failed attempt counted as NEWTON_MAX_ITERATIONS)."""
-    saved = model.u.x.array.copy()
+    """Move the plates from the last committed approach to ``end_m`` and commit; if Newton fails, go back to the
+    committed state and take two half steps (geometric), ``cutbacks`` more times at most (then raise, back at the
+    last committed state). Returns the end state and the Newton iterations spent (a failed attempt counted as
+    NEWTON_MAX_ITERATIONS)."""
+    start_m = model.committed_approach
     try:
         state = model.solve(end_m, force_scale_n)
     except RuntimeError:
+        model.restore_committed()
         if cutbacks <= 0 or start_m <= 0:
             raise
-        model.restore(saved, start_m)
-        middle = math.sqrt(start_m * end_m)
-        first, spent_first = solve_increment(model, start_m, middle, force_scale_n, cutbacks - 1)
-        state, spent = solve_increment(model, middle, end_m, force_scale_n, cutbacks - 1)
+        _, spent_first = solve_increment(model, math.sqrt(start_m * end_m), force_scale_n, cutbacks - 1)
+        state, spent = solve_increment(model, end_m, force_scale_n, cutbacks - 1)
         state.newton_iterations = spent_first + spent + core.NEWTON_MAX_ITERATIONS
         return state, state.newton_iterations
     model.commit()
@@ -93,11 +99,20 @@ def run_range(radius_m: float, shear_pa: float, poisson: float, levels_pa: list[
     def step_to(target_pa: float, steps: int) -> tuple[isotropic.ProbeState, float]:
         nonlocal ratio, approach
         aim = ratio * isotropic.hertz_approach(target_pa, radius_m, young, poisson)
-        start = approach if approach > 0 else aim
-        state, iterations, previous = None, 0, approach
-        for value in np.geomspace(start, aim, steps + 1)[1:] if approach > 0 else [aim]:
-            state, spent = solve_increment(model, previous, float(value), target_pa * radius_m ** 2)
-            iterations, previous = iterations + spent, float(value)
+        values = list(np.geomspace(approach, aim, steps + 1)[1:]) if approach > 0 else [aim]
+        state, iterations = None, 0
+        for nudge in range(AIM_NUDGES + 1):
+            try:
+                for value in values:
+                    state, spent = solve_increment(model, float(value), target_pa * radius_m ** 2)
+                    iterations += spent
+                break
+            except RuntimeError:
+                if nudge == AIM_NUDGES:
+                    raise
+                aim *= 1.0 + AIM_NUDGE  # an aim, not a constraint: the fit takes the stress reached
+                values = [aim]
+                log(f"  no convergence toward {target_pa:.4g} Pa: aiming {AIM_NUDGE:.0e} further")
         approach = state.approach_m
         ratio = approach / isotropic.hertz_approach(state.effective_stress_pa, radius_m, young, poisson)
         return state, iterations

@@ -56,7 +56,8 @@ def path_settings(one_mesh: bool, substeps: int) -> dict:
     if not one_mesh:
         return {"mesh_per": "level"}
     return {"mesh_per": "range", "substeps_per_level": substeps, "zone_margin": load_path.ZONE_MARGIN,
-            "lead_in_start_fraction": load_path.LEAD_IN_START_FRACTION, "lead_in_steps": load_path.LEAD_IN_STEPS}
+            "lead_in_start_fraction": load_path.LEAD_IN_START_FRACTION, "lead_in_steps": load_path.LEAD_IN_STEPS, "cutbacks": load_path.CUTBACKS,
+            "aim_nudge": load_path.AIM_NUDGE, "aim_nudges": load_path.AIM_NUDGES}
 
 
 def run_isotropic(run, out_dir: Path, elements_per_contact_radius: float = fmesh.ELEMENTS_PER_CONTACT_RADIUS,
