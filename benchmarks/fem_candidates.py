@@ -11,7 +11,15 @@ Poisson-effect study, reproduced", part 1; docs/fem.md, "Candidates"): each reru
   stiffer was tried first: Newton then stalls at the residual floor (1.9e-9 N against a 1.4e-9 N tolerance at
   0.14 MPa) or fails from rest, so levels go missing;
 * ``cauchy_log_strain_far_half``: the Abaqus material with the far-field elements halved (R/10), 50-200 MPa only:
-  the paper's octant (15 484 bricks) is far finer away from the contacts than the study's R/5.
+  the paper's octant (15 484 bricks) is far finer away from the contacts than the study's R/5;
+* ``neo_hookean_one_mesh``, ``cauchy_log_strain_one_mesh``: 50-200 MPa on one mesh along one load path (fem.load_path),
+  as the paper loads its one mesh, instead of a fresh mesh per level;
+* ``jaumann_one_mesh``: Abaqus' *Elastic under NLGEOM as Abaqus integrates it, the Jaumann rate of the Cauchy stress
+  (Hughes-Winget increments), on that path: paired with ``cauchy_log_strain_one_mesh`` (same mesh, same law on a
+  path whose axes do not turn), it isolates the rate form; ``jaumann_one_mesh_substeps2`` halves every increment.
+
+Each candidate's ``baseline`` (BASELINES; default the study) is the run it changes one setting of, and
+``curve_minus_baseline`` the paired difference.
 
     /usr/bin/python3 -m benchmarks.fem_candidates --run [--jobs 2] [NAME ...]  # ~15-35 min per candidate and nu
     /usr/bin/python3 -m benchmarks.fem_candidates                           # table only, from the runs' files
@@ -43,12 +51,19 @@ CANDIDATES = {"hencky": ["--material", "hencky"],
               "mixed": ["--formulation", "mixed"],
               "penalty_div10": ["--penalty-factor", "1e3"],
               "cauchy_log_strain_far_half": ["--material", "cauchy_log_strain", "--far-size-fraction", "0.1",
-                                             "--range", "1"]}
+                                             "--range", "1"],
+              "neo_hookean_one_mesh": ["--one-mesh", "--range", "1"],
+              "cauchy_log_strain_one_mesh": ["--material", "cauchy_log_strain", "--one-mesh", "--range", "1"],
+              "jaumann_one_mesh": ["--material", "jaumann", "--one-mesh", "--range", "1"],
+              "jaumann_one_mesh_substeps2": ["--material", "jaumann", "--one-mesh", "--substeps", "2", "--range", "1"]}
 STUDY = "neo_hookean (study)"
+# The run each candidate changes one setting of (default: the study), for the paired column curve_minus_baseline.
+BASELINES = {"cauchy_log_strain_far_half": "cauchy_log_strain", "cauchy_log_strain_one_mesh": "cauchy_log_strain",
+             "jaumann_one_mesh": "cauchy_log_strain_one_mesh", "jaumann_one_mesh_substeps2": "jaumann_one_mesh"}
 COLUMNS = ["candidate", "poisson_ratio", "range_index", "sigma_min_pa", "sigma_max_pa", "n_levels",
            "exponent_curve", "exponent_tangent", "exponent_curve_stderr", "published_fem_exponent",
            "curve_minus_published",
-           "curve_minus_study", "wall_seconds"]
+           "curve_minus_study", "baseline", "curve_minus_baseline", "wall_seconds"]
 
 
 def run_one(name: str, nu: float) -> int:
@@ -69,7 +84,7 @@ def run_seconds(directory: Path, nu: float) -> float:
 
 def table() -> list[dict]:
     """Every candidate's exponents (and the study's) at nu = 0.01 and 0.49, against the study and the paper."""
-    study = {(row["poisson_ratio"], row["range_index"]): row for row in exponents(PACKAGE_FEM_DIR)[0]}
+    curves: dict[str, dict] = {}
     rows = []
     for name, directory in [(STUDY, PACKAGE_FEM_DIR), *((name, RUNS / name) for name in CANDIDATES)]:
         if not directory.is_dir():
@@ -78,10 +93,15 @@ def table() -> list[dict]:
             key = (row["poisson_ratio"], row["range_index"])
             if row["poisson_ratio"] not in NUS:
                 continue
+            curves.setdefault(name, {})[key] = row["exponent_curve"]
             published = row["published_fem_exponent"]
+            baseline = BASELINES.get(name, STUDY) if name != STUDY else ""
+            base_curve = curves.get(baseline, {}).get(key)
             rows.append({"candidate": name, **{k: row[k] for k in COLUMNS[1:10]},
                          "curve_minus_published": "" if published == "" else row["exponent_curve"] - published,
-                         "curve_minus_study": row["exponent_curve"] - study[key]["exponent_curve"],
+                         "curve_minus_study": row["exponent_curve"] - curves[STUDY][key],
+                         "baseline": baseline,
+                         "curve_minus_baseline": "" if base_curve is None else row["exponent_curve"] - base_curve,
                          "wall_seconds": run_seconds(directory, row["poisson_ratio"])})
     return rows
 
