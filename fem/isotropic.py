@@ -94,6 +94,14 @@ def tangent_bulk_modulus(force_n: float, force_slope_n_m: float, radius_m: float
     return (force_slope_n_m / side + 4.0 * force_n / side ** 2) / 6.0
 
 
+def tangent_stress_exponent(force_n: float, force_slope_n_m: float, radius_m: float, approach_m: float) -> float:
+    """d ln sigma'/d ln delta at a state with sigma' = F/s^2, s = 2(R - delta): (F'/s^2 + 4F/s^3) delta / sigma'
+    (the local exponent that aims the next level)."""
+    side = 2.0 * (radius_m - approach_m)
+    stress = force_n / side ** 2
+    return (force_slope_n_m / side ** 2 + 4.0 * force_n / side ** 3) * approach_m / stress
+
+
 def _geometric_mean_state(low: ProbeState, high: ProbeState) -> ProbeState:
     mean = lambda a, b: math.sqrt(a * b)  # noqa: E731
     return ProbeState(mean(low.approach_m, high.approach_m), mean(low.wall_force_n, high.wall_force_n),
@@ -143,7 +151,9 @@ class OctantModel:
             dofs = dfem.locate_dofs_topological(subspace, fdim, facet_tags.find(tag))
             bcs.append(dfem.dirichletbc(PETSc.ScalarType(0.0), dofs, subspace))
         x = ufl.SpatialCoordinate(msh)
-        dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": core.VOLUME_QUADRATURE_DEGREE})
+        # the default scheme named, as a rate material's quadrature-space stress requires (fem.rate_history)
+        dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": core.VOLUME_QUADRATURE_DEGREE,
+                                                     "quadrature_scheme": "default"})
         ds = ufl.Measure("ds", domain=msh, subdomain_data=facet_tags,
                          metadata={"quadrature_degree": core.CONTACT_QUADRATURE_DEGREE})(fmesh.SPHERE)
         self.plate = dfem.Constant(msh, PETSc.ScalarType(radius_m))
@@ -159,8 +169,6 @@ class OctantModel:
             residual = ufl.derivative(energy + contact_energy, state, test)
         elif core.MATERIAL in core.RATE_MATERIALS:
             energy = None
-            dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": core.VOLUME_QUADRATURE_DEGREE,
-                                                         "quadrature_scheme": "default"})
             self.history = rate_history.RateHistory(msh, V, state, shear_pa, poisson)
             deformation = ufl.Identity(3) + ufl.grad(state)
             stress = core.cauchy_to_first_piola(deformation, self.history.stress_expression)
@@ -274,9 +282,7 @@ def run_level(radius_m: float, shear_pa: float, poisson: float, sigma_target_pa:
     state = model.solve(approach, force_scale, relative_tolerance)
     slope = model.force_slope()
     modulus = tangent_bulk_modulus(state.wall_force_n, slope, radius_m, approach)
-    side = 2.0 * (radius_m - approach)
-    stress_slope = slope / side ** 2 + 4.0 * state.wall_force_n / side ** 3
-    exponent = stress_slope * approach / state.effective_stress_pa
+    exponent = tangent_stress_exponent(state.wall_force_n, slope, radius_m, approach)
     info["force_slope_n_m"] = slope
     return LevelResult(sigma_target_pa, "tangent", state, modulus, exponent, mesh=info,
                        seconds=time.perf_counter() - start)

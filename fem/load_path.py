@@ -125,9 +125,7 @@ def run_range(radius_m: float, shear_pa: float, poisson: float, levels_pa: list[
         state, iterations = step_to(target, substeps)
         slope = model.force_slope()
         modulus = isotropic.tangent_bulk_modulus(state.wall_force_n, slope, radius_m, state.approach_m)
-        side = 2.0 * (radius_m - state.approach_m)
-        exponent = (slope / side ** 2 + 4.0 * state.wall_force_n / side ** 3) * state.approach_m / \
-            state.effective_stress_pa
+        exponent = isotropic.tangent_stress_exponent(state.wall_force_n, slope, radius_m, state.approach_m)
         state.newton_iterations = iterations
         level_info = {**info, "hertz_approach_m": isotropic.hertz_approach(target, radius_m, young, poisson),
                       "force_slope_n_m": slope, "substeps": substeps}
